@@ -1,0 +1,34 @@
+# coopnav: thin wrapper over CMake. `make demo`, `make test`, `make bench` first install what is missing.
+BUILD ?= build
+TYPE  ?= Release
+JOBS  ?= $(shell nproc)
+CTEST_ARGS ?=
+
+.PHONY: all deps configure build test demo bench sanitize clean
+
+all: build
+
+deps:
+	@bash deploy/install_deps.sh
+
+configure: deps
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=$(TYPE) > $(BUILD).cmake.log 2>&1 || (cat $(BUILD).cmake.log; exit 1)
+
+build: configure
+	@cmake --build $(BUILD) -j$(JOBS)
+
+test: build
+	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS) $(CTEST_ARGS)
+
+demo: build
+	@bash deploy/demo.sh $(BUILD)
+
+bench: build
+	@bash deploy/bench.sh $(BUILD)
+
+# Debug build with address and undefined-behaviour sanitizers, then the tests.
+sanitize:
+	@$(MAKE) test BUILD=build-sanitize TYPE=Sanitize
+
+clean:
+	rm -rf $(BUILD) build-sanitize

@@ -1,0 +1,72 @@
+// Bus over eProsima Fast DDS. Every participant, writer and reader comes from the project's XML
+// profiles (configs/qos/*.xml); the built-in default transports are never used (DESIGN.md): a
+// participant profile with use_builtin_transports=true is refused.
+//
+// For a participant profile P the file must also hold data_writer profile "P_writer" and
+// data_reader profile "P_reader". Received samples are queued by the DDS threads and handed to
+// callbacks in poll(), on the caller's thread.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <vector>
+#include <optional>
+#include <string>
+
+#include "coopnav/transport/bus.hpp"
+
+namespace coopnav::transport {
+
+struct DdsConfig {
+  std::string profiles_file;       ///< XML file with the profiles
+  std::string profile = "default"; ///< participant profile name
+  int domain_id = 0;
+  /// wire_protocol().participant_id; -1 keeps the profile's (auto). Agents pass their robot id so
+  /// that dozens of processes on one host find each other with multicast off (DESIGN.md).
+  int participant_id = -1;
+  std::string participant_name = "coopnav";
+  /// For agents in network namespaces (profile "namespace"): the only IPv4 address to use. When set,
+  /// it replaces every UDP transport's interface white list and the unicast locators of the profile.
+  std::string interface_address;
+  /// Unicast discovery peers (IPv4 addresses); when set, they replace the profile's initial peers.
+  std::vector<std::string> peers;
+  /// Extra transport added in code (e.g. Fast DDS' test_UDPv4 transport for fault injection);
+  /// type-erased std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface>.
+  std::shared_ptr<void> extra_transport;
+};
+
+/// Parses "FILE[:PROFILE]" as given to --qos. PROFILE defaults to "default".
+DdsConfig parse_qos_argument(const std::string& arg);
+
+/// The profiles file shipped in configs/qos/ (found next to the executable's source tree, or from
+/// the environment variable COOPNAV_QOS_DIR).
+std::string default_profiles_file();
+
+class DdsBus final : public Bus {
+public:
+  /// Throws std::runtime_error naming the file and profile if anything cannot be created.
+  explicit DdsBus(const DdsConfig& config);
+  ~DdsBus() override;
+  DdsBus(const DdsBus&) = delete;
+  DdsBus& operator=(const DdsBus&) = delete;
+
+  std::size_t poll(std::chrono::milliseconds timeout = std::chrono::milliseconds(0)) override;
+  std::size_t peer_count() const override;
+  const BusStatistics& statistics() const override;
+
+  /// The locators each discovered remote participant announced, by GUID prefix, as
+  /// "metatraffic-unicast UDPv4:127.0.0.1:7412"-style strings (kinds: metatraffic/user x
+  /// unicast/multicast). Fast DDS 2.9 has no getter for a participant's own locators, so the
+  /// loopback-only tests read them from the other side of discovery.
+  std::map<std::string, std::vector<std::string>> discovered_locators() const;
+
+protected:
+  void publish_raw(const TopicInfo& topic, const void* sample) override;
+  void subscribe_raw(const TopicInfo& topic, RawCallback callback) override;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace coopnav::transport

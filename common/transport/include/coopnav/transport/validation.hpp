@@ -1,0 +1,139 @@
+// The one validation layer between the Bus and any estimator (issue: "a malformed message gets a
+// clear error naming what was wrong; the estimator state is untouched; a process never crashes on
+// what it receives"). Every received sample passes MessageValidator::check before a callback sees it:
+// dimensions, finite numbers, known robot ids, strictly increasing sequence per (topic, sender),
+// sane step and time stamp, bounded sizes. A rejected sample is counted by reason, logged with
+// its details, and dropped.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "coopnav/transport/bus.hpp"
+
+namespace coopnav::transport {
+
+/// What the validator knows about the team: robots, their state and input sizes, landmarks.
+struct TeamDescription {
+  std::map<std::uint32_t, int> state_dims;  ///< robot id -> n^i
+  std::map<std::uint32_t, int> input_dims;  ///< robot id -> size of u (defaults to 2 when absent)
+  std::map<std::uint32_t, bool> landmarks;  ///< known landmark ids (value unused)
+  std::uint32_t fusion_center_id = 0;       ///< sender id of the fusion center (not a robot)
+  std::uint32_t tool_id_base = 1000;        ///< senders >= this are tools (monitor, fault injector)
+
+  bool is_robot(std::uint32_t id) const { return state_dims.count(id) > 0; }
+  int state_dim(std::uint32_t id) const { return state_dims.at(id); }
+  int input_dim(std::uint32_t id) const;
+};
+
+struct ValidationLimits {
+  long long max_steps_behind = 2000;     ///< older than current - this: "stale step"
+  long long max_steps_ahead = 2000;      ///< newer than current + this: "future step"
+  std::uint64_t max_sequence_jump = 1000000;  ///< seq > last + this: "future sequence"
+  std::size_t max_sequence_length = 1u << 20;  ///< longer sequences: "oversized"
+  double max_abs_stamp = 1e11;           ///< |stamp| beyond this (s): "bad time"
+};
+
+/// Categories of rejection (the counters' keys).
+namespace reject {
+inline constexpr const char* kOversized = "oversized";
+inline constexpr const char* kWrongSize = "wrong_size";
+inline constexpr const char* kNotFinite = "not_finite";
+inline constexpr const char* kUnknownRobot = "unknown_robot";
+inline constexpr const char* kReplayedSequence = "replayed_sequence";
+inline constexpr const char* kFutureSequence = "future_sequence";
+inline constexpr const char* kStaleStep = "stale_step";
+inline constexpr const char* kFutureStep = "future_step";
+inline constexpr const char* kBadTime = "bad_time";
+inline constexpr const char* kBadValue = "bad_value";
+}  // namespace reject
+
+struct Rejection {
+  std::string category;  ///< one of reject::k*
+  std::string detail;    ///< human-readable: what was wrong, with the offending values
+};
+
+class MessageValidator {
+public:
+  MessageValidator(TeamDescription team, ValidationLimits limits = {});
+
+  /// The receiver's current step, for stale / future step checks (unset: not checked).
+  void set_current_step(long long step) { current_step_ = step; }
+
+  /// Checks a sample; on success records its sequence number. Never throws.
+  template <class T>
+  std::optional<Rejection> check(const T& sample) {
+    return check_erased(topic_info<T>().name, sample.sender(), sample.seq(), sample.step(),
+                        sample.stamp(), [&] { return check_body(sample); });
+  }
+
+  /// Wraps a callback so that it only sees valid samples; rejections are counted and logged.
+  template <class T>
+  std::function<void(const T&)> guard(std::function<void(const T&)> callback) {
+    return [this, cb = std::move(callback)](const T& sample) {
+      if (auto r = check(sample)) {
+        record(topic_info<T>().name, *r);
+        return;
+      }
+      ++accepted_;
+      cb(sample);
+    };
+  }
+
+  /// Subscribes `callback` on `bus` behind this validator.
+  template <class T>
+  void subscribe(Bus& bus, std::function<void(const T&)> callback) {
+    bus.subscribe<T>(guard<T>(std::move(callback)));
+  }
+
+  const std::map<std::string, std::size_t>& rejections() const { return rejections_; }
+  std::size_t rejected_total() const;
+  std::size_t accepted() const { return accepted_; }
+  /// Counts a rejection found by the caller (the same counters and log line).
+  void record(std::string_view topic, const Rejection& r);
+
+  const TeamDescription& team() const { return team_; }
+
+  // Body checks, one per message type (public for the fuzzers and tests).
+  std::optional<Rejection> check_body(const msg::Odometry& m) const;
+  std::optional<Rejection> check_body(const msg::Measurement& m) const;
+  std::optional<Rejection> check_body(const msg::MeasurementSet& m) const;
+  std::optional<Rejection> check_body(const msg::Estimate& m) const;
+  std::optional<Rejection> check_body(const msg::JointEstimate& m) const;
+  std::optional<Rejection> check_body(const msg::LandmarkRequest& m) const;
+  std::optional<Rejection> check_body(const msg::LandmarkMessage& m) const;
+  std::optional<Rejection> check_body(const msg::UpdateMessage& m) const;
+  std::optional<Rejection> check_body(const msg::UpdateMessageAlt& m) const;
+  std::optional<Rejection> check_body(const msg::CiMessage& m) const;
+  std::optional<Rejection> check_body(const msg::Heartbeat& m) const;
+  std::optional<Rejection> check_body(const msg::FeatureFrame& m) const;
+  std::optional<Rejection> check_body(const msg::FeatureRequest& m) const;
+  std::optional<Rejection> check_body(const msg::CloneWindow& m) const;
+  std::optional<Rejection> check_body(const msg::CecVioState& m) const;
+  std::optional<Rejection> check_body(const msg::CecVioCorrection& m) const;
+  std::optional<Rejection> check_body(const msg::FeatureConstraint& m) const;
+  std::optional<Rejection> check_body(const msg::NavigationBroadcast& m) const;
+  std::optional<Rejection> check_body(const msg::InformationSet& m) const;
+  std::optional<Rejection> check_body(const msg::GraphUpdate& m) const;
+
+private:
+  std::optional<Rejection> check_erased(std::string_view topic, std::uint32_t sender,
+                                        std::uint64_t seq, long long step, double stamp,
+                                        const std::function<std::optional<Rejection>()>& body);
+
+  TeamDescription team_;
+  ValidationLimits limits_;
+  std::optional<long long> current_step_;
+  std::map<std::pair<std::string, std::uint32_t>, std::uint64_t> last_seq_;
+  std::map<std::string, std::size_t> rejections_;
+  std::size_t accepted_ = 0;
+};
+
+/// Dimension of z for each measurement kind (3 for relative pose, ...); 0 for an invalid kind.
+int measurement_dim(msg::MeasurementKind kind);
+
+}  // namespace coopnav::transport

@@ -1,0 +1,329 @@
+#include "coopnav/transport/dds_bus.hpp"
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/TransportDescriptorInterface.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <spdlog/spdlog.h>
+
+#include <condition_variable>
+#include <cstdlib>
+#include <deque>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace coopnav::transport {
+
+namespace dds = eprosima::fastdds::dds;
+namespace rtps = eprosima::fastrtps::rtps;
+
+DdsConfig parse_qos_argument(const std::string& arg) {
+  DdsConfig c;
+  const auto colon = arg.rfind(':');
+  if (colon == std::string::npos) {
+    c.profiles_file = arg;
+  } else {
+    c.profiles_file = arg.substr(0, colon);
+    c.profile = arg.substr(colon + 1);
+  }
+  if (c.profiles_file.empty()) c.profiles_file = default_profiles_file();
+  if (c.profile.empty()) c.profile = "default";
+  return c;
+}
+
+std::string default_profiles_file() {
+  if (const char* dir = std::getenv("COOPNAV_QOS_DIR")) {
+    return (std::filesystem::path(dir) / "profiles.xml").string();
+  }
+#ifdef COOPNAV_QOS_DIR_DEFAULT
+  return (std::filesystem::path(COOPNAV_QOS_DIR_DEFAULT) / "profiles.xml").string();
+#else
+  return "configs/qos/profiles.xml";
+#endif
+}
+
+namespace {
+
+std::string locator_string(const rtps::Locator_t& l) {
+  std::ostringstream os;
+  switch (l.kind) {
+    case LOCATOR_KIND_UDPv4: os << "UDPv4:"; break;
+    case LOCATOR_KIND_UDPv6: os << "UDPv6:"; break;
+    case LOCATOR_KIND_TCPv4: os << "TCPv4:"; break;
+    case LOCATOR_KIND_TCPv6: os << "TCPv6:"; break;
+    case LOCATOR_KIND_SHM: os << "SHM:"; break;
+    default: os << "KIND" << l.kind << ":"; break;
+  }
+  if (l.kind == LOCATOR_KIND_UDPv4 || l.kind == LOCATOR_KIND_TCPv4) {
+    os << int(l.address[12]) << "." << int(l.address[13]) << "." << int(l.address[14]) << "."
+       << int(l.address[15]);
+  } else {
+    os << rtps::IPLocator::toIPv6string(l);
+  }
+  os << ":" << l.port;
+  return os.str();
+}
+
+rtps::Locator_t udp_locator(const std::string& address) {
+  rtps::Locator_t l;
+  l.kind = LOCATOR_KIND_UDPv4;
+  if (!rtps::IPLocator::setIPv4(l, address)) {
+    throw std::runtime_error("not an IPv4 address: '" + address + "'");
+  }
+  return l;
+}
+
+// Namespace deployment: one interface, an explicit unicast peer list.
+void apply_address_overrides(const DdsConfig& config, dds::DomainParticipantQos& qos) {
+  if (!config.interface_address.empty()) {
+    for (auto& t : qos.transport().user_transports) {
+      if (auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t)) {
+        udp->interfaceWhiteList = {config.interface_address};
+      }
+    }
+    auto& builtin = qos.wire_protocol().builtin;
+    builtin.metatrafficUnicastLocatorList.clear();
+    builtin.metatrafficUnicastLocatorList.push_back(udp_locator(config.interface_address));
+    qos.wire_protocol().default_unicast_locator_list.clear();
+    qos.wire_protocol().default_unicast_locator_list.push_back(udp_locator(config.interface_address));
+  }
+  if (!config.peers.empty()) {
+    auto& peers = qos.wire_protocol().builtin.initialPeersList;
+    peers.clear();
+    for (const auto& p : config.peers) peers.push_back(udp_locator(p));
+  }
+}
+
+}  // namespace
+
+struct DdsBus::Impl : public dds::DomainParticipantListener {
+  /// One listener per reader: knows its topic, so no lookup is shared with the DDS threads.
+  struct ReaderListener : public dds::DataReaderListener {
+    ReaderListener(Impl* o, const TopicInfo* i) : owner(o), info(i) {}
+    void on_data_available(dds::DataReader* reader) override { owner->take_all(reader, *info); }
+    Impl* owner;
+    const TopicInfo* info;
+  };
+  struct Received {
+    const TopicInfo* topic;
+    void* sample;
+  };
+  struct TopicEndpoints {
+    const TopicInfo* info = nullptr;
+    dds::Topic* topic = nullptr;
+    dds::DataWriter* writer = nullptr;
+    dds::DataReader* reader = nullptr;
+    std::vector<RawCallback> callbacks;
+    std::unique_ptr<ReaderListener> listener;
+  };
+
+  DdsConfig config;
+  dds::DomainParticipant* participant = nullptr;
+  dds::Publisher* publisher = nullptr;
+  dds::Subscriber* subscriber = nullptr;
+  std::map<std::string, TopicEndpoints, std::less<>> topics;
+
+  mutable std::mutex mutex;  // guards queue, peers, stats.received
+  std::condition_variable cv;
+  std::deque<Received> queue;
+  std::map<std::string, std::vector<std::string>> peers;  // guid -> announced locators
+  BusStatistics stats;
+
+  ~Impl() override {
+    if (participant) {
+      participant->set_listener(nullptr);
+      participant->delete_contained_entities();
+      dds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+    }
+    for (auto& r : queue) r.topic->delete_sample(r.sample);
+  }
+
+  // --- DDS callbacks (DDS threads) ---
+  // Called on a DDS thread (or once on the caller's thread when the reader is created).
+  void take_all(dds::DataReader* reader, const TopicInfo& info) {
+    std::lock_guard<std::mutex> take_lock(take_mutex);
+    dds::SampleInfo si;
+    void* sample = info.make_sample();
+    while (reader->take_next_sample(sample, &si) == ReturnCode_t::RETCODE_OK) {
+      if (!si.valid_data) continue;  // dispose / unregister notifications carry no data
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        queue.push_back({&info, sample});
+      }
+      cv.notify_one();
+      sample = info.make_sample();
+    }
+    info.delete_sample(sample);
+  }
+  std::mutex take_mutex;
+
+  void on_participant_discovery(dds::DomainParticipant*, rtps::ParticipantDiscoveryInfo&& info) override {
+    std::ostringstream guid;
+    guid << info.info.m_guid.guidPrefix;
+    std::lock_guard<std::mutex> lock(mutex);
+    spdlog::debug("participant {} status {}", guid.str(), int(info.status));
+    if (info.status == rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) {
+      std::vector<std::string> locs;
+      auto add = [&](const auto& list, const char* what) {
+        for (const auto& l : list) locs.push_back(std::string(what) + " " + locator_string(l));
+      };
+      add(info.info.metatraffic_locators.unicast, "metatraffic-unicast");
+      add(info.info.metatraffic_locators.multicast, "metatraffic-multicast");
+      add(info.info.default_locators.unicast, "user-unicast");
+      add(info.info.default_locators.multicast, "user-multicast");
+      peers[guid.str()] = std::move(locs);
+    } else if (info.status == rtps::ParticipantDiscoveryInfo::REMOVED_PARTICIPANT ||
+               info.status == rtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT) {
+      peers.erase(guid.str());
+    }
+  }
+
+  TopicEndpoints& endpoints(const TopicInfo& info) {
+    auto it = topics.find(info.name);
+    if (it != topics.end()) return it->second;
+    TopicEndpoints t;
+    t.info = &info;
+    dds::TypeSupport type(static_cast<dds::TopicDataType*>(info.make_type_support()));
+    if (type.register_type(participant) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("cannot register type " + std::string(info.type_name));
+    }
+    t.topic = participant->create_topic(std::string(info.name), type.get_type_name(),
+                                        dds::TOPIC_QOS_DEFAULT);
+    if (!t.topic) throw std::runtime_error("cannot create topic " + std::string(info.name));
+    return topics.emplace(std::string(info.name), std::move(t)).first->second;
+  }
+};
+
+DdsBus::DdsBus(const DdsConfig& config) : impl_(std::make_unique<Impl>()) {
+  impl_->config = config;
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  const std::string where = "QoS profiles '" + config.profiles_file + "', profile '" + config.profile + "'";
+  if (!std::filesystem::exists(config.profiles_file)) {
+    throw std::runtime_error(where + ": file not found");
+  }
+  // Do not let Fast DDS look for a default profiles file of its own.
+  factory->load_profiles();
+  if (factory->load_XML_profiles_file(config.profiles_file) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error(where + ": the XML file does not parse");
+  }
+  dds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(config.profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error(where + ": no such participant profile");
+  }
+  // Safety: the built-in transports multicast out of every interface (DESIGN.md). Refuse them.
+  if (qos.transport().use_builtin_transports) {
+    throw std::runtime_error(where + ": uses the built-in transports; set <useBuiltinTransports>false");
+  }
+  if (qos.transport().user_transports.empty()) {
+    throw std::runtime_error(where + ": declares no transport");
+  }
+  if (config.extra_transport) {
+    qos.transport().user_transports.push_back(
+        std::static_pointer_cast<eprosima::fastdds::rtps::TransportDescriptorInterface>(config.extra_transport));
+  }
+  if (!config.interface_address.empty() || !config.peers.empty()) {
+    apply_address_overrides(config, qos);
+  }
+  if (config.participant_id >= 0) qos.wire_protocol().participant_id = config.participant_id;
+  qos.name(config.participant_name);
+  impl_->participant = factory->create_participant(
+      config.domain_id, qos, impl_.get(), dds::StatusMask::none());
+  if (!impl_->participant) throw std::runtime_error(where + ": cannot create the participant");
+  impl_->publisher = impl_->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  impl_->subscriber = impl_->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (!impl_->publisher || !impl_->subscriber) {
+    throw std::runtime_error(where + ": cannot create publisher/subscriber");
+  }
+  // Check the writer and reader profiles now, so a wrong file fails at start, not at first use.
+  dds::DataWriterQos wq;
+  dds::DataReaderQos rq;
+  if (impl_->publisher->get_datawriter_qos_from_profile(config.profile + "_writer", wq) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error(where + ": no data_writer profile '" + config.profile + "_writer'");
+  }
+  if (impl_->subscriber->get_datareader_qos_from_profile(config.profile + "_reader", rq) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error(where + ": no data_reader profile '" + config.profile + "_reader'");
+  }
+}
+
+DdsBus::~DdsBus() = default;
+
+void DdsBus::publish_raw(const TopicInfo& info, const void* sample) {
+  auto& t = impl_->endpoints(info);
+  if (!t.writer) {
+    t.writer = impl_->publisher->create_datawriter_with_profile(t.topic, impl_->config.profile + "_writer");
+    if (!t.writer) throw std::runtime_error("cannot create writer for " + std::string(info.name));
+  }
+  const std::size_t bytes = info.size_of(sample);
+  if (!t.writer->write(const_cast<void*>(sample))) {
+    throw std::runtime_error("write failed on " + std::string(info.name));
+  }
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  auto& c = impl_->stats.sent[std::string(info.name)];
+  c.messages += 1;
+  c.bytes += bytes;
+}
+
+void DdsBus::subscribe_raw(const TopicInfo& info, RawCallback callback) {
+  auto& t = impl_->endpoints(info);
+  t.callbacks.push_back(std::move(callback));
+  if (!t.reader) {
+    t.listener = std::make_unique<Impl::ReaderListener>(impl_.get(), &info);
+    t.reader = impl_->subscriber->create_datareader_with_profile(
+        t.topic, impl_->config.profile + "_reader", t.listener.get(), dds::StatusMask::data_available());
+    if (!t.reader) throw std::runtime_error("cannot create reader for " + std::string(info.name));
+  }
+}
+
+std::size_t DdsBus::poll(std::chrono::milliseconds timeout) {
+  std::deque<Impl::Received> batch;
+  {
+    std::unique_lock<std::mutex> lock(impl_->mutex);
+    if (impl_->queue.empty() && timeout.count() > 0) {
+      impl_->cv.wait_for(lock, timeout, [&] { return !impl_->queue.empty(); });
+    }
+    batch.swap(impl_->queue);
+    for (const auto& r : batch) {
+      auto& c = impl_->stats.received[std::string(r.topic->name)];
+      c.messages += 1;
+      c.bytes += r.topic->size_of(r.sample);
+    }
+  }
+  for (auto& r : batch) {
+    auto it = impl_->topics.find(r.topic->name);
+    if (it != impl_->topics.end()) {
+      for (std::size_t i = 0; i < it->second.callbacks.size(); ++i) it->second.callbacks[i](r.sample);
+    }
+    r.topic->delete_sample(r.sample);
+    r.sample = nullptr;
+  }
+  return batch.size();
+}
+
+std::size_t DdsBus::peer_count() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->peers.size();
+}
+
+const BusStatistics& DdsBus::statistics() const { return impl_->stats; }
+
+std::map<std::string, std::vector<std::string>> DdsBus::discovered_locators() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->peers;
+}
+
+}  // namespace coopnav::transport

@@ -1,0 +1,97 @@
+#include "coopnav/transport/inprocess_bus.hpp"
+
+#include <algorithm>
+
+namespace coopnav::transport {
+
+TrafficCounter BusStatistics::total_sent() const {
+  TrafficCounter t;
+  for (const auto& [_, c] : sent) {
+    t.messages += c.messages;
+    t.bytes += c.bytes;
+  }
+  return t;
+}
+
+TrafficCounter BusStatistics::total_received() const {
+  TrafficCounter t;
+  for (const auto& [_, c] : received) {
+    t.messages += c.messages;
+    t.bytes += c.bytes;
+  }
+  return t;
+}
+
+std::unique_ptr<InProcessBus> InProcessNetwork::join() {
+  auto bus = std::make_unique<InProcessBus>(*this);
+  endpoints_.push_back(bus.get());
+  return bus;
+}
+
+void InProcessNetwork::leave(InProcessBus* endpoint) {
+  endpoints_.erase(std::remove(endpoints_.begin(), endpoints_.end(), endpoint), endpoints_.end());
+}
+
+std::size_t InProcessNetwork::run_until_idle() {
+  std::size_t delivered = 0;
+  bool any = true;
+  while (any) {
+    any = false;
+    // Index loop: callbacks may join or leave endpoints.
+    for (std::size_t i = 0; i < endpoints_.size(); ++i) {
+      const std::size_t n = endpoints_[i]->poll();
+      delivered += n;
+      any = any || n > 0;
+    }
+  }
+  return delivered;
+}
+
+void InProcessNetwork::deliver(InProcessBus* from, const TopicInfo& topic, const void* sample) {
+  const std::size_t bytes = topic.size_of(sample);
+  auto& sent = from->stats_.sent[std::string(topic.name)];
+  sent.messages += 1;
+  sent.bytes += bytes;
+  std::shared_ptr<const void> copy;  // one copy shared by all receivers (they get const refs)
+  for (InProcessBus* to : endpoints_) {
+    if (!to->subscribed(topic.name)) continue;
+    if (!copy) copy = topic.copy(sample);
+    to->inbox_.push_back({&topic, copy, bytes});
+  }
+}
+
+InProcessBus::~InProcessBus() { network_.leave(this); }
+
+bool InProcessBus::subscribed(std::string_view topic) const {
+  return callbacks_.find(topic) != callbacks_.end();
+}
+
+void InProcessBus::publish_raw(const TopicInfo& topic, const void* sample) {
+  network_.deliver(this, topic, sample);
+}
+
+void InProcessBus::subscribe_raw(const TopicInfo& topic, RawCallback callback) {
+  callbacks_[std::string(topic.name)].push_back(std::move(callback));
+}
+
+std::size_t InProcessBus::poll(std::chrono::milliseconds /*timeout: never blocks*/) {
+  std::size_t n = 0;
+  while (!inbox_.empty()) {
+    Pending p = std::move(inbox_.front());
+    inbox_.pop_front();
+    auto& rec = stats_.received[std::string(p.topic->name)];
+    rec.messages += 1;
+    rec.bytes += p.bytes;
+    auto it = callbacks_.find(p.topic->name);
+    if (it != callbacks_.end()) {
+      // Index loop: a callback may subscribe more callbacks to this topic.
+      for (std::size_t i = 0; i < it->second.size(); ++i) it->second[i](p.sample.get());
+    }
+    ++n;
+  }
+  return n;
+}
+
+std::size_t InProcessBus::peer_count() const { return network_.endpoint_count() - 1; }
+
+}  // namespace coopnav::transport

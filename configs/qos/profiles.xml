@@ -1,0 +1,291 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  coopnav DDS QoS profiles (Fast DDS 2.9). Select with the option qos=FILE[:PROFILE] of every executable.
+  No profile uses the built-in transports (they multicast out of every interface); no profile has a
+  multicast locator; discovery goes to unicast peers. For participant profile P the writer and reader
+  profiles are P_writer and P_reader. See README.md in this folder for what each algorithm needs.
+-->
+<dds>
+  <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+    <transport_descriptors>
+      <!-- UDP on the loopback interface only; peers probed on 120 participant ports (ids 0..119). -->
+      <transport_descriptor>
+        <transport_id>udp_loopback</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
+        <maxInitialPeersRange>120</maxInitialPeersRange>
+      </transport_descriptor>
+      <!-- Shared memory between processes of this host. -->
+      <transport_descriptor>
+        <transport_id>shm</transport_id>
+        <type>SHM</type>
+      </transport_descriptor>
+      <!-- UDP for agents in network namespaces: the interface and the peer list are set per agent
+           by the launcher (options dds-interface, dds-peers); 127.0.0.1 is only the safe fallback. -->
+      <transport_descriptor>
+        <transport_id>udp_namespace</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
+        <maxInitialPeersRange>120</maxInitialPeersRange>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <!-- default: shared memory + UDPv4 on 127.0.0.1, reliable, no multicast; agents set participant id = robot id so dozens of processes on one host discover each other. -->
+    <participant profile_name="default">
+      <rtps>
+        <name>coopnav</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>shm</transport_id>
+          <transport_id>udp_loopback</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>4</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <initialAnnouncements><count>5</count><period><nanosec>100000000</nanosec></period></initialAnnouncements>
+          </discovery_config>
+          <avoid_builtin_multicast>true</avoid_builtin_multicast>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+    <data_writer profile_name="default_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
+        <!-- one instance per sender (the key): room for 250 senders -->
+        <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="default_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
+        <!-- one instance per sender (the key): room for 250 senders -->
+        <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
+      </qos>
+    </data_reader>
+    <!-- udp_loopback: UDPv4 on 127.0.0.1 only, data sharing off, reliable: every sample really crosses a socket (for fault injection). -->
+    <participant profile_name="udp_loopback">
+      <rtps>
+        <name>coopnav</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>udp_loopback</transport_id>
+        </userTransports>
+        <defaultUnicastLocatorList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </defaultUnicastLocatorList>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>4</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <initialAnnouncements><count>5</count><period><nanosec>100000000</nanosec></period></initialAnnouncements>
+          </discovery_config>
+          <avoid_builtin_multicast>true</avoid_builtin_multicast>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+    <data_writer profile_name="udp_loopback_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
+        <!-- one instance per sender (the key): room for 250 senders -->
+        <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="udp_loopback_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
+        <!-- one instance per sender (the key): room for 250 senders -->
+        <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+    <!-- best_effort: as default (shared memory + UDPv4 on 127.0.0.1) but best-effort writers and readers: no retransmission of lost samples. -->
+    <participant profile_name="best_effort">
+      <rtps>
+        <name>coopnav</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>shm</transport_id>
+          <transport_id>udp_loopback</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>4</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <initialAnnouncements><count>5</count><period><nanosec>100000000</nanosec></period></initialAnnouncements>
+          </discovery_config>
+          <avoid_builtin_multicast>true</avoid_builtin_multicast>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+    <data_writer profile_name="best_effort_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
+        <!-- one instance per sender (the key): room for 250 senders -->
+        <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="best_effort_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
+        <!-- one instance per sender (the key): room for 250 senders -->
+        <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
+      </qos>
+    </data_reader>
+    <!-- best_effort_udp: UDPv4 on 127.0.0.1 only, data sharing off, best effort (for loss experiments over UDP). -->
+    <participant profile_name="best_effort_udp">
+      <rtps>
+        <name>coopnav</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>udp_loopback</transport_id>
+        </userTransports>
+        <defaultUnicastLocatorList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </defaultUnicastLocatorList>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>4</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <initialAnnouncements><count>5</count><period><nanosec>100000000</nanosec></period></initialAnnouncements>
+          </discovery_config>
+          <avoid_builtin_multicast>true</avoid_builtin_multicast>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+    <data_writer profile_name="best_effort_udp_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
+        <!-- one instance per sender (the key): room for 250 senders -->
+        <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="best_effort_udp_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
+        <!-- one instance per sender (the key): room for 250 senders -->
+        <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+    <!-- namespace: agents in separate network namespaces: UDPv4 on the one interface given (option dds-interface), unicast peer list (option dds-peers), data sharing off, reliable. -->
+    <participant profile_name="namespace">
+      <rtps>
+        <name>coopnav</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>udp_namespace</transport_id>
+        </userTransports>
+        <defaultUnicastLocatorList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </defaultUnicastLocatorList>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>4</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <initialAnnouncements><count>5</count><period><nanosec>100000000</nanosec></period></initialAnnouncements>
+          </discovery_config>
+          <avoid_builtin_multicast>true</avoid_builtin_multicast>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+    <data_writer profile_name="namespace_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
+        <!-- one instance per sender (the key): room for 250 senders -->
+        <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="namespace_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
+        <!-- one instance per sender (the key): room for 250 senders -->
+        <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+  </profiles>
+</dds>

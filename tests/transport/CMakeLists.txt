@@ -1,0 +1,10 @@
+coopnav_add_gtest(NAME transport_unit_test
+  SOURCES convert_roundtrip_test.cpp validation_test.cpp
+  LIBS coopnav_transport)
+coopnav_add_gtest(NAME transport_dds_test
+  SOURCES bus_conformance_test.cpp qos_profile_test.cpp
+  LIBS coopnav_transport LABELS dds)
+coopnav_add_gtest(NAME transport_multiprocess_test
+  SOURCES dds_multiprocess_test.cpp
+  LIBS coopnav_transport LABELS dds multiprocess TIMEOUT 200 LOCK dds_heavy)
+add_dependencies(transport_multiprocess_test coopnav-dds-probe)

@@ -1,0 +1,142 @@
+// The same conformance tests run against both Bus implementations: in-process and Fast DDS (two
+// participants in this process, default profile, a private domain).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "coopnav/transport/inprocess_bus.hpp"
+#include "test_helpers.hpp"
+
+using namespace coopnav;
+using namespace std::chrono_literals;
+
+namespace {
+
+/// Two endpoints and a way to make progress until a condition holds.
+struct Pair {
+  virtual ~Pair() = default;
+  transport::Bus* a = nullptr;
+  transport::Bus* b = nullptr;
+  /// Polls both until pred() or the deadline; returns pred().
+  virtual bool pump_until(const std::function<bool()>& pred, std::chrono::milliseconds deadline) = 0;
+  virtual void wait_matched() {}
+};
+
+struct InProcessPair : Pair {
+  transport::InProcessNetwork net;
+  std::unique_ptr<transport::InProcessBus> ea = net.join(), eb = net.join();
+  InProcessPair() {
+    a = ea.get();
+    b = eb.get();
+  }
+  bool pump_until(const std::function<bool()>& pred, std::chrono::milliseconds) override {
+    net.run_until_idle();
+    return pred();
+  }
+};
+
+struct DdsPair : Pair {
+  std::unique_ptr<transport::DdsBus> ea, eb;
+  DdsPair() {
+    const int domain = test::private_domain(1);
+    ea = std::make_unique<transport::DdsBus>(test::dds_config("default", 1, domain));
+    eb = std::make_unique<transport::DdsBus>(test::dds_config("default", 2, domain));
+    a = ea.get();
+    b = eb.get();
+  }
+  bool pump_until(const std::function<bool()>& pred, std::chrono::milliseconds deadline) override {
+    const auto end = std::chrono::steady_clock::now() + deadline;
+    while (!pred() && std::chrono::steady_clock::now() < end) {
+      a->poll(5ms);
+      b->poll(5ms);
+    }
+    return pred();
+  }
+};
+
+msg::Heartbeat beat(std::uint32_t sender, std::uint64_t seq) {
+  msg::Heartbeat h;
+  h.sender(sender);
+  h.seq(seq);
+  h.step(static_cast<long long>(seq));
+  h.stamp(0.5 * seq);
+  h.role(msg::AGENT);
+  return h;
+}
+
+using Factory = std::function<std::unique_ptr<Pair>()>;
+
+class BusConformance : public ::testing::TestWithParam<std::pair<const char*, Factory>> {};
+
+}  // namespace
+
+TEST_P(BusConformance, EverySubscriberGetsEverySampleInOrder) {
+  auto p = GetParam().second();
+  std::vector<std::uint64_t> at_a, at_b;
+  p->a->subscribe<msg::Heartbeat>([&](const msg::Heartbeat& h) { at_a.push_back(h.seq()); });
+  p->b->subscribe<msg::Heartbeat>([&](const msg::Heartbeat& h) {
+    EXPECT_EQ(h.stamp(), 0.5 * h.seq());
+    at_b.push_back(h.seq());
+  });
+  // Reliable + transient-local: samples written before matching still arrive (DDS).
+  for (std::uint64_t s = 1; s <= 50; ++s) p->a->publish(beat(1, s));
+  ASSERT_TRUE(p->pump_until([&] { return at_a.size() == 50 && at_b.size() == 50; }, 10s))
+      << "a got " << at_a.size() << ", b got " << at_b.size();
+  for (std::uint64_t s = 1; s <= 50; ++s) {
+    EXPECT_EQ(at_a[s - 1], s);  // own participant receives its samples too
+    EXPECT_EQ(at_b[s - 1], s);
+  }
+}
+
+TEST_P(BusConformance, CallbacksRunOnlyInsidePoll) {
+  auto p = GetParam().second();
+  int got = 0;
+  p->b->subscribe<msg::Heartbeat>([&](const msg::Heartbeat&) { ++got; });
+  p->a->publish(beat(1, 1));
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(got, 0);
+  ASSERT_TRUE(p->pump_until([&] { return got == 1; }, 10s));
+}
+
+TEST_P(BusConformance, TopicsAreSeparateAndStatisticsCountBytes) {
+  auto p = GetParam().second();
+  int beats = 0, updates = 0;
+  p->b->subscribe<msg::Heartbeat>([&](const msg::Heartbeat&) { ++beats; });
+  p->b->subscribe<msg::UpdateMessage>([&](const msg::UpdateMessage& u) {
+    EXPECT_EQ(u.r_bar().size(), 3u);
+    ++updates;
+  });
+  msg::UpdateMessage u;
+  u.sender(1);
+  u.seq(1);
+  u.r_bar({1, 2, 3});
+  p->a->publish(u);
+  p->a->publish(beat(1, 1));
+  p->a->publish(beat(1, 2));
+  ASSERT_TRUE(p->pump_until([&] { return beats == 2 && updates == 1; }, 10s));
+  const auto& sent = p->a->statistics().sent;
+  EXPECT_EQ(sent.at("coopnav/Heartbeat").messages, 2u);
+  EXPECT_EQ(sent.at("coopnav/UpdateMessage").messages, 1u);
+  EXPECT_EQ(sent.at("coopnav/UpdateMessage").bytes, transport::serialized_size(u));
+  const auto& rec = p->b->statistics().received;
+  EXPECT_EQ(rec.at("coopnav/Heartbeat").bytes, 2 * transport::serialized_size(beat(1, 1)));
+}
+
+TEST_P(BusConformance, ManySubscribersOnOneEndpoint) {
+  auto p = GetParam().second();
+  int first = 0, second = 0;
+  p->b->subscribe<msg::Heartbeat>([&](const msg::Heartbeat&) { ++first; });
+  p->b->subscribe<msg::Heartbeat>([&](const msg::Heartbeat&) { ++second; });
+  p->a->publish(beat(1, 1));
+  ASSERT_TRUE(p->pump_until([&] { return first == 1 && second == 1; }, 10s));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Buses, BusConformance,
+    ::testing::Values(
+        std::make_pair("InProcess", Factory([] { return std::unique_ptr<Pair>(new InProcessPair()); })),
+        std::make_pair("FastDds", Factory([] { return std::unique_ptr<Pair>(new DdsPair()); }))),
+    [](const auto& info) { return std::string(info.param.first); });

@@ -1,0 +1,27 @@
+// Shared helpers of the transport tests.
+#pragma once
+
+#include <unistd.h>
+
+#include <cstdint>
+#include <string>
+
+#include "coopnav/transport/dds_bus.hpp"
+
+namespace coopnav::test {
+
+/// A DDS domain of its own for this test process, so concurrent test runs never see each other.
+inline int private_domain(int offset = 0) { return 100 + (static_cast<int>(::getpid()) + offset) % 120; }
+
+inline std::string profiles_file() { return std::string(COOPNAV_SOURCE_DIR) + "/configs/qos/profiles.xml"; }
+
+inline transport::DdsConfig dds_config(const std::string& profile, int participant_id, int domain) {
+  transport::DdsConfig c;
+  c.profiles_file = profiles_file();
+  c.profile = profile;
+  c.participant_id = participant_id;
+  c.domain_id = domain;
+  return c;
+}
+
+}  // namespace coopnav::test

@@ -1,0 +1,168 @@
+// The validation layer rejects each class of malformed message with a reason, counts it, and never
+// lets it reach the callback; valid messages pass untouched.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "coopnav/transport/convert.hpp"
+#include "coopnav/transport/inprocess_bus.hpp"
+#include "coopnav/transport/validation.hpp"
+
+using namespace coopnav;
+using transport::to_msg;
+
+namespace {
+
+transport::TeamDescription team3() {
+  transport::TeamDescription t;
+  for (std::uint32_t i = 1; i <= 3; ++i) t.state_dims[i] = 3;
+  t.landmarks[11] = true;
+  return t;
+}
+
+msg::UpdateMessage good_update(std::uint64_t seq) {
+  msg::UpdateMessage u;
+  u.sender(1);
+  u.seq(seq);
+  u.step(10);
+  u.stamp(1.0);
+  u.landmark_robot(2);
+  u.r_bar({0.1, 0.2, 0.3});
+  u.Gamma_a(to_msg(Eigen::MatrixXd::Identity(3, 3)));
+  u.Gamma_b(to_msg(Eigen::MatrixXd::Identity(3, 3)));
+  u.PhiT_HT_Sinv_a(to_msg(Eigen::MatrixXd::Identity(3, 3)));
+  u.PhiT_HT_Sinv_b(to_msg(Eigen::MatrixXd::Identity(3, 3)));
+  return u;
+}
+
+msg::Measurement good_measurement(std::uint64_t seq) {
+  msg::Measurement z;
+  z.sender(3);
+  z.seq(seq);
+  z.step(10);
+  z.stamp(1.0);
+  z.kind(msg::RELATIVE_POSE);
+  z.target(1);
+  z.z({1.0, 2.0, 0.1});
+  z.R(to_msg(Eigen::MatrixXd::Identity(3, 3) * 0.01));
+  return z;
+}
+
+}  // namespace
+
+TEST(Validation, AcceptsGoodMessages) {
+  transport::MessageValidator v(team3());
+  EXPECT_FALSE(v.check(good_update(1)));
+  EXPECT_FALSE(v.check(good_update(2)));
+  EXPECT_FALSE(v.check(good_measurement(1)));
+}
+
+struct BadCase {
+  const char* name;
+  std::function<void(msg::UpdateMessage&)> spoil;
+  const char* category;
+  const char* detail;  // substring the reason must contain
+};
+
+TEST(Validation, RejectsEachClassOfMalformedUpdate) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<BadCase> cases = {
+      {"wrong size", [](auto& u) { u.Gamma_b(to_msg(Eigen::MatrixXd::Identity(2, 3))); }, "wrong_size", "Gamma_b is 2x3, expected 3x3"},
+      {"inconsistent matrix", [](auto& u) { u.Gamma_a().data().pop_back(); }, "wrong_size", "Gamma_a is declared 3x3 but carries 8"},
+      {"NaN", [nan](auto& u) { u.r_bar()[1] = nan; }, "not_finite", "r_bar[1] is nan"},
+      {"Inf", [inf](auto& u) { u.Gamma_a().data()[4] = inf; }, "not_finite", "Gamma_a[4] is inf"},
+      {"unknown sender", [](auto& u) { u.sender(9); }, "unknown_robot", "sender 9 is not in the team"},
+      {"unknown landmark robot", [](auto& u) { u.landmark_robot(44); }, "unknown_robot", "landmark robot 44"},
+      {"bad stamp", [nan](auto& u) { u.stamp(nan); }, "bad_time", "stamp nan"},
+      {"too long r", [](auto& u) { u.r_bar(std::vector<double>(7, 0.0)); }, "wrong_size", "r_bar has 7 values"},
+  };
+  for (const auto& c : cases) {
+    transport::MessageValidator v(team3());
+    auto u = good_update(1);
+    c.spoil(u);
+    const auto r = v.check(u);
+    ASSERT_TRUE(r) << c.name;
+    EXPECT_EQ(r->category, c.category) << c.name << ": " << r->detail;
+    EXPECT_NE(r->detail.find(c.detail), std::string::npos) << c.name << ": " << r->detail;
+  }
+}
+
+TEST(Validation, SequenceAndStepRules) {
+  transport::ValidationLimits limits;
+  limits.max_steps_behind = 5;
+  limits.max_steps_ahead = 5;
+  limits.max_sequence_jump = 100;
+  transport::MessageValidator v(team3(), limits);
+  v.set_current_step(10);
+  EXPECT_FALSE(v.check(good_update(1)));
+  auto replay = good_update(1);
+  auto r = v.check(replay);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->category, "replayed_sequence");
+  r = v.check(good_update(500));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->category, "future_sequence");
+  auto stale = good_update(2);
+  stale.step(2);
+  r = v.check(stale);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->category, "stale_step");
+  auto future = good_update(2);
+  future.step(100);
+  r = v.check(future);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->category, "future_step");
+  // A rejected message does not advance the sequence: seq 2 is still acceptable.
+  EXPECT_FALSE(v.check(good_update(2)));
+  // Sequences are per topic and sender: measurement seq 1 is fine after update seq 2.
+  EXPECT_FALSE(v.check(good_measurement(1)));
+}
+
+TEST(Validation, MeasurementRules) {
+  transport::MessageValidator v(team3());
+  auto self = good_measurement(1);
+  self.target(3);
+  EXPECT_EQ(v.check(self)->category, "bad_value");
+  auto unknown = good_measurement(1);
+  unknown.target(8);
+  EXPECT_EQ(v.check(unknown)->category, "unknown_robot");
+  auto dim = good_measurement(1);
+  dim.kind(msg::RANGE);
+  EXPECT_EQ(v.check(dim)->category, "wrong_size");
+  auto lm = good_measurement(1);
+  lm.kind(msg::KNOWN_LANDMARK);
+  lm.target(12);
+  lm.z({1.0, 0.1});
+  lm.R(to_msg(Eigen::MatrixXd::Identity(2, 2)));
+  lm.landmark_position({0, 0});
+  lm.landmark_covariance(to_msg(Eigen::MatrixXd::Identity(2, 2)));
+  EXPECT_EQ(v.check(lm)->category, "unknown_robot");
+  lm.target(11);
+  EXPECT_FALSE(v.check(lm));
+}
+
+TEST(Validation, GuardCountsAndDropsBeforeTheCallback) {
+  transport::InProcessNetwork net;
+  auto a = net.join();
+  auto b = net.join();
+  transport::MessageValidator v(team3());
+  int delivered = 0;
+  v.subscribe<msg::UpdateMessage>(*b, [&](const msg::UpdateMessage& u) {
+    EXPECT_TRUE(std::isfinite(u.r_bar()[0]));
+    ++delivered;
+  });
+  a->publish(good_update(1));
+  auto bad = good_update(2);
+  bad.r_bar()[0] = std::numeric_limits<double>::quiet_NaN();
+  a->publish(bad);
+  a->publish(good_update(1));  // replay
+  a->publish(good_update(3));
+  net.run_until_idle();
+  EXPECT_EQ(delivered, 2);
+  EXPECT_EQ(v.accepted(), 2u);
+  EXPECT_EQ(v.rejected_total(), 2u);
+  EXPECT_EQ(v.rejections().at("not_finite"), 1u);
+  EXPECT_EQ(v.rejections().at("replayed_sequence"), 1u);
+}
