@@ -1,0 +1,72 @@
+// Loosely coupled covariance-intersection DCL [25] (Carrillo-Arce et al. 2013), as compared in Kia et al.
+// Fig. 7. One object per robot, holding only x^i, P^i (no cross-covariances).
+//  * relative pose z_ab: master a builds a pose estimate of b, x_b' = x_a (+) z with covariance
+//    J_a P^a J_a^T + J_z R J_z^T, and sends it (POSE_ESTIMATE); b fuses it with its own by CI (omega
+//    minimizing trace or det). a itself is not updated: under [25] the observer gains nothing from its own
+//    pose measurements (robot 3 in Fig. 7).
+//  * range, bearing, range+bearing, relative position: a asks b for (x^b, P^b) (landmark-message), does the
+//    CI-bounded EKF update of the pair (C-VIO (26)-(29), covariance_intersection.hpp), keeps its own result
+//    and sends b's (DIRECT_UPDATE), which b adopts.
+//  * absolute measurements: the ordinary EKF update of a alone; no message.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+
+#include "Localization.h"
+#include "coopnav/estimation/common.hpp"
+#include "coopnav/estimation/covariance_intersection.hpp"
+
+namespace coopnav::estimation {
+
+struct CiOptions {
+  CiCriterion criterion = CiCriterion::Trace;
+  /// If set, this omega is used instead of optimizing (pose fusion: weight of b's own estimate;
+  /// pair update: weight of a).
+  std::optional<double> fixed_omega;
+  GateOptions gate;
+};
+
+class CiAgent {
+public:
+  explicit CiAgent(RobotInit self, long step0 = 0, double t0 = 0.0, CiOptions options = {});
+
+  /// (16a), (16b).
+  void propagate(const OdometrySample& odometry);
+  /// b's (x^b, P^b) for a master doing a CI-bounded update (Phi is sent empty: [25] keeps none).
+  msg::LandmarkMessage landmark_message(int master, std::uint64_t request_id) const;
+  /// True if the kind needs b's landmark-message first (the DIRECT_UPDATE kinds).
+  static bool needs_landmark(MeasurementKind kind);
+
+  /// Master side (see the file comment). Updates this agent where [25] does (absolute kinds, and the CI-bounded
+  /// pair update), and returns the message for b if there is one. nullopt: nothing for b (absolute, or gated).
+  std::optional<msg::CiMessage> process(const MeasurementSample& measurement, const MeasurementModel& model,
+                                        const msg::LandmarkMessage* landmark);
+  /// Landmark-robot side: POSE_ESTIMATE -> CI fusion with the own estimate; DIRECT_UPDATE -> adopt.
+  /// False if the gate rejected a pose estimate.
+  bool apply(const msg::CiMessage& message);
+
+  int id() const { return id_; }
+  long step() const { return clock_.step; }
+  const Eigen::VectorXd& x() const { return x_; }
+  const Eigen::MatrixXd& P() const { return P_; }
+  long gate_rejections() const { return gate_.rejections(); }
+  double last_omega() const { return last_omega_; }
+
+  /// Doubles held (x, P) x 8: O(1).
+  std::size_t storage_bytes() const { return doubles_bytes(x_) + doubles_bytes(P_); }
+  static std::size_t message_bytes(const msg::CiMessage& m) { return cdr_size(m); }
+  static std::size_t message_bytes(const msg::LandmarkMessage& m) { return cdr_size(m); }
+
+private:
+  int id_;
+  std::shared_ptr<const MotionModel> motion_;
+  Eigen::VectorXd x_;
+  Eigen::MatrixXd P_;
+  StepClock clock_;
+  CiOptions options_;
+  Gate gate_;
+  double last_omega_ = 0.0;
+};
+
+}  // namespace coopnav::estimation

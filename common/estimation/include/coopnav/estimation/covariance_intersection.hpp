@@ -1,0 +1,59 @@
+// Covariance intersection (CI) building blocks for the loosely coupled DCL of [25]
+// (Carrillo-Arce, Nerurkar, Gordillo, Roumeliotis, IROS 2013), as compared in Kia et al. Fig. 7, and the
+// CI-bounded EKF update of Zhu et al. C-VIO (../shared/seeds/000_12bd3bd4e76e851e.txt) eqs. (26)-(29).
+#pragma once
+
+#include <Eigen/Dense>
+#include <functional>
+#include <optional>
+
+#include "coopnav/estimation/common.hpp"
+
+namespace coopnav::estimation {
+
+/// What CI minimizes over omega.
+enum class CiCriterion { Trace, Determinant };
+
+/// Golden-section search for the minimum of f on [lo, hi]; the end points are compared too, so a minimum on
+/// the boundary is found. Returns the argmin (to within `tol`). f is assumed unimodal on [lo, hi].
+double minimize_on_interval(const std::function<double(double)>& f, double lo, double hi, double tol = 1e-7);
+
+struct CiFusion {
+  Eigen::VectorXd x;
+  Eigen::MatrixXd P;
+  double omega = 0.0;  ///< weight of estimate 1
+};
+
+/// CI of two estimates with unknown correlation:
+///   P^-1 = omega P1^-1 + (1 - omega) P2^-1,  x = x1 + (1 - omega) P P2^-1 (x2 - x1)
+/// (equal to P (omega P1^-1 x1 + (1 - omega) P2^-1 x2); x2 - x1 taken by `difference` so angles wrap).
+/// omega minimizes trace(P) or det(P) on [0, 1], or is `fixed_omega` if given.
+CiFusion covariance_intersection(const Eigen::VectorXd& x1, const Eigen::MatrixXd& P1, const Eigen::VectorXd& x2,
+                                 const Eigen::MatrixXd& P2, CiCriterion criterion,
+                                 std::optional<double> fixed_omega = std::nullopt,
+                                 const MotionModel* difference = nullptr);
+
+/// Result of the CI-bounded EKF update of a pair (C-VIO (26)-(28) for two robots).
+struct CiPairUpdate {
+  Eigen::VectorXd xa, xb;
+  Eigen::MatrixXd Pa, Pb;
+  double omega = 0.0;  ///< weight of a; b gets 1 - omega
+};
+
+/// Relative measurement between a and b with unknown cross-covariance: bound the joint covariance by
+/// diag(P^a / omega, P^b / (1 - omega)) ((26)), then the EKF update of the pair
+///   S = R + H~_a P^a H~_a^T / omega + H~_b P^b H~_b^T / (1 - omega)                  (29)
+///   x^a+ = x^a - (P^a/omega) H~_a^T S^-1 r,  x^b+ = x^b + (P^b/(1-omega)) H~_b^T S^-1 r   (27)
+///   P^a+ = P^a/omega - (P^a/omega) H~_a^T S^-1 H~_a (P^a/omega), same for b          (28)
+/// (the posterior cross term is dropped). omega minimizes trace (or log det) of P^a+ and P^b+ together on
+/// [1e-3, 1 - 1e-3], unless fixed.
+CiPairUpdate ci_bounded_update(const Linearization& lin, const Eigen::VectorXd& xa, const Eigen::MatrixXd& Pa,
+                               const Eigen::VectorXd& xb, const Eigen::MatrixXd& Pb, CiCriterion criterion,
+                               std::optional<double> fixed_omega = std::nullopt);
+
+/// Planar pose composition used by [25]: b's pose from a's pose and a relative-pose measurement z = (dx, dy, dphi)
+/// (b in a's frame): p_b = p_a + R(phi_a) [dx, dy], phi_b = wrap(phi_a + dphi). Jacobians d/dx_a (3x3) and d/dz (3x3).
+Eigen::VectorXd compose_relative_pose(const Eigen::VectorXd& x_a, const Eigen::VectorXd& z, Eigen::MatrixXd* d_d_xa,
+                                      Eigen::MatrixXd* d_d_z);
+
+}  // namespace coopnav::estimation

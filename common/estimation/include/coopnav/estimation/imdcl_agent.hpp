@@ -1,0 +1,90 @@
+// Interim-master decentralized cooperative localization (IMDCL), Kia et al. Algorithm 2: one object per robot.
+// Each agent i keeps its own x^i, P^i, Phi^i and a local copy Pi^i_jl of every pair j < l of the team
+// (upper triangle, (20)); Pi^i_lj := (Pi^i_jl)^T. If all agents start like the centralized EKF and apply
+// the same update-messages in the same order, x^i and P^i equal Algorithm 1's, and
+// P_ij = Phi^i Pi_ij Phi^jT ((9), (13)).
+//
+// Per step: every agent propagate()s (21); then for each measurement of the step, in canonical order:
+//   landmark robot b: landmark_message(a, id)                         (23)
+//   interim master a: make_update(measurement, model, &landmark)      (24a)-(24c), (25)
+//   every agent, a and b included: apply(update)                      (26), (27a)-(27c)
+// A second update of the same step uses the values the first one produced (sequential updating), so each
+// landmark-message must be made after the previous update was applied.
+// Absolute measurements by a: no landmark-message; landmark_robot = a, H~_a = 0, Gamma_a = Gamma_b
+// (common.hpp), and the update is applied once to a.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "Localization.h"
+#include "coopnav/estimation/common.hpp"
+
+namespace coopnav::estimation {
+
+/// A member of the team as every agent needs to know it: id and state size n^j.
+struct TeamMember {
+  int id = 0;
+  int dim = 0;
+};
+
+class ImdclAgent {
+public:
+  /// `team` lists every robot (including this one). Phi^i(0) = I, Pi^i_jl(0) = 0 (20).
+  ImdclAgent(RobotInit self, std::vector<TeamMember> team, long step0 = 0, double t0 = 0.0, GateOptions gate = {});
+
+  /// (21): x^i-, P^i- by (16a)/(16b) and Phi^i(k+1) = F^i(k) Phi^i(k). Pi^i unchanged (22).
+  void propagate(const OdometrySample& odometry);
+
+  /// (23) landmark-message (x^b-, Phi^b, P^b-) for the interim master `master`.
+  msg::LandmarkMessage landmark_message(int master, std::uint64_t request_id) const;
+
+  /// Interim master: (24a)-(24c) and the update-message (25). `landmark` is b's landmark-message (null for
+  /// absolute kinds). Does not change this agent: it applies the message like everybody else.
+  /// Returns nullopt if the chi-square gate rejected the measurement (nobody updates).
+  /// seq and order are left 0 for the transport layer to fill.
+  std::optional<msg::UpdateMessage> make_update(const MeasurementSample& measurement, const MeasurementModel& model,
+                                                const msg::LandmarkMessage* landmark);
+
+  /// Every agent, master included: (26) Gamma_j for j not in {a, b}, then (27a)-(27c).
+  void apply(const msg::UpdateMessage& update);
+
+  /// Robot `id` leaves the team for good: its Pi pairs are dropped (marginalization). Not for oneself.
+  void remove_robot(int id);
+
+  int id() const { return id_; }
+  long step() const { return clock_.step; }
+  const Eigen::VectorXd& x() const { return x_; }
+  const Eigen::MatrixXd& P() const { return P_; }
+  const Eigen::MatrixXd& Phi() const { return Phi_; }
+  /// Pi^i_jl for any j != l of the team (transposed from the stored upper triangle if j > l).
+  Eigen::MatrixXd Pi(int j, int l) const;
+  /// The cross-covariance P_jl = Phi^j Pi_jl Phi^lT (9)/(13), given the two robots' Phi.
+  Eigen::MatrixXd cross_covariance(int j, const Eigen::MatrixXd& Phi_j, int l, const Eigen::MatrixXd& Phi_l) const;
+  std::vector<int> team() const;
+  long gate_rejections() const { return gate_.rejections(); }
+
+  /// Doubles held (x, P, Phi, every Pi) x 8 bytes: O(N^2).
+  std::size_t storage_bytes() const;
+  static std::size_t message_bytes(const msg::LandmarkMessage& m) { return cdr_size(m); }
+  static std::size_t message_bytes(const msg::UpdateMessage& m) { return cdr_size(m); }
+
+private:
+  int dim_of(int id) const;
+  bool in_team(int id) const;
+
+  int id_;
+  std::shared_ptr<const MotionModel> motion_;
+  Eigen::VectorXd x_;
+  Eigen::MatrixXd P_;
+  Eigen::MatrixXd Phi_;
+  StepClock clock_;
+  std::vector<TeamMember> team_;  ///< ascending id
+  std::map<std::pair<int, int>, Eigen::MatrixXd> pi_;  ///< Pi^i_jl for j < l (ids)
+  Gate gate_;
+};
+
+}  // namespace coopnav::estimation

@@ -1,0 +1,65 @@
+// Alternative IMDCL, Kia et al. Algorithm 3: one object per robot. Agent i keeps only its own x^i, P^i,
+// Phi^i and Pi^i_ij for j != i (28): O(N) storage, O(N) messages.
+//   landmark robot b: landmark_message(a, id)  (30) (x^b-, Phi^b, P^b-, Pi^b_bj for j not in {a, b})
+//   interim master a: make_update(...)         (31a)-(31d), update-message (32) (a, b, r_bar, Gamma_1..Gamma_N)
+//   every agent:      apply(update)            (33a)-(33c)
+// Absolute measurements: landmark_robot = a, no landmark-message, H~_a = 0 (common.hpp).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <vector>
+
+#include "Localization.h"
+#include "coopnav/estimation/common.hpp"
+#include "coopnav/estimation/imdcl_agent.hpp"  // TeamMember
+
+namespace coopnav::estimation {
+
+class ImdclAltAgent {
+public:
+  /// (28) Phi^i(0) = I, Pi^i_ij(0) = 0.
+  ImdclAltAgent(RobotInit self, std::vector<TeamMember> team, long step0 = 0, double t0 = 0.0,
+                GateOptions gate = {});
+
+  /// (29): (16a), (16b) and Phi^i(k+1) = F^i(k) Phi^i(k).
+  void propagate(const OdometrySample& odometry);
+  /// (30) landmark-message, with Pi^b_bj for every j not in {master, b} (pi_ids ascending).
+  msg::LandmarkMessage landmark_message(int master, std::uint64_t request_id) const;
+  /// (31a)-(31d), (32). nullopt if gated. seq and order left 0 for the transport.
+  std::optional<msg::UpdateMessageAlt> make_update(const MeasurementSample& measurement, const MeasurementModel& model,
+                                                   const msg::LandmarkMessage* landmark);
+  /// (33a)-(33c).
+  void apply(const msg::UpdateMessageAlt& update);
+  /// Robot `id` leaves for good: drop Pi^i_i,id.
+  void remove_robot(int id);
+
+  int id() const { return id_; }
+  long step() const { return clock_.step; }
+  const Eigen::VectorXd& x() const { return x_; }
+  const Eigen::MatrixXd& P() const { return P_; }
+  const Eigen::MatrixXd& Phi() const { return Phi_; }
+  /// Pi^i_ij.
+  const Eigen::MatrixXd& Pi(int j) const;
+  std::vector<int> team() const;
+  long gate_rejections() const { return gate_.rejections(); }
+
+  /// Doubles held (x, P, Phi, Pi^i_ij) x 8 bytes: O(N).
+  std::size_t storage_bytes() const;
+  static std::size_t message_bytes(const msg::LandmarkMessage& m) { return cdr_size(m); }
+  static std::size_t message_bytes(const msg::UpdateMessageAlt& m) { return cdr_size(m); }
+
+private:
+  int id_;
+  std::shared_ptr<const MotionModel> motion_;
+  Eigen::VectorXd x_;
+  Eigen::MatrixXd P_;
+  Eigen::MatrixXd Phi_;
+  StepClock clock_;
+  std::vector<TeamMember> team_;          ///< ascending id
+  std::map<int, Eigen::MatrixXd> pi_;    ///< Pi^i_ij, j != i
+  Gate gate_;
+};
+
+}  // namespace coopnav::estimation

@@ -1,0 +1,185 @@
+#include "coopnav/estimation/imdcl_agent.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+#include "coopnav/transport/convert.hpp"
+#include "interim_master.hpp"
+
+namespace coopnav::estimation {
+
+using transport::to_eigen;
+using transport::to_msg;
+using transport::to_std;
+
+ImdclAgent::ImdclAgent(RobotInit self, std::vector<TeamMember> team, long step0, double t0, GateOptions gate)
+    : id_(self.id),
+      motion_(std::move(self.motion)),
+      x_(std::move(self.x0)),
+      P_(std::move(self.P0)),
+      team_(std::move(team)),
+      gate_(gate) {
+  if (!motion_) throw std::invalid_argument("ImdclAgent: no motion model");
+  const int n = motion_->state_dim();
+  if (x_.size() != n || P_.rows() != n || P_.cols() != n) {
+    throw std::invalid_argument("ImdclAgent: x0/P0 do not match the motion model's state size");
+  }
+  std::sort(team_.begin(), team_.end(), [](const TeamMember& l, const TeamMember& r) { return l.id < r.id; });
+  if (!in_team(id_) || dim_of(id_) != n) throw std::invalid_argument("ImdclAgent: team must list this robot");
+  Phi_ = Eigen::MatrixXd::Identity(n, n);  // (20) Phi^i(0) = I
+  for (std::size_t j = 0; j < team_.size(); ++j) {
+    for (std::size_t l = j + 1; l < team_.size(); ++l) {
+      if (team_[j].id == team_[l].id) throw std::invalid_argument("ImdclAgent: duplicate id in team");
+      // (20) Pi^i_jl(0) = 0 (n^j x n^l)
+      pi_.emplace(std::make_pair(team_[j].id, team_[l].id), Eigen::MatrixXd::Zero(team_[j].dim, team_[l].dim));
+    }
+  }
+  clock_.step = step0;
+  clock_.t = t0;
+}
+
+bool ImdclAgent::in_team(int id) const {
+  return std::any_of(team_.begin(), team_.end(), [&](const TeamMember& m) { return m.id == id; });
+}
+
+int ImdclAgent::dim_of(int id) const {
+  for (const TeamMember& m : team_) {
+    if (m.id == id) return m.dim;
+  }
+  throw std::invalid_argument("ImdclAgent " + std::to_string(id_) + ": robot " + std::to_string(id) + " not in team");
+}
+
+std::vector<int> ImdclAgent::team() const {
+  std::vector<int> ids;
+  for (const TeamMember& m : team_) ids.push_back(m.id);
+  return ids;
+}
+
+Eigen::MatrixXd ImdclAgent::Pi(int j, int l) const {
+  if (j == l) throw std::invalid_argument("ImdclAgent::Pi: j == l");
+  if (j < l) {
+    const auto it = pi_.find({j, l});
+    if (it == pi_.end()) throw std::invalid_argument("ImdclAgent::Pi: pair not in team");
+    return it->second;
+  }
+  return Pi(l, j).transpose();  // Pi_lj := Pi_jl^T
+}
+
+Eigen::MatrixXd ImdclAgent::cross_covariance(int j, const Eigen::MatrixXd& Phi_j, int l,
+                                             const Eigen::MatrixXd& Phi_l) const {
+  return Phi_j * Pi(j, l) * Phi_l.transpose();  // (9)/(13)
+}
+
+void ImdclAgent::propagate(const OdometrySample& odometry) {
+  const double dt = clock_.advance(odometry, id_);
+  PropagationResult p = propagate_robot(*motion_, x_, P_, odometry, dt);  // (21) = (16a), (16b)
+  x_ = std::move(p.x);
+  P_ = std::move(p.P);
+  Phi_ = p.F * Phi_;  // (21) Phi^i(k+1) = F^i(k) Phi^i(k)
+}
+
+msg::LandmarkMessage ImdclAgent::landmark_message(int master, std::uint64_t request_id) const {
+  msg::LandmarkMessage m;  // (23) (x^b-, Phi^b, P^b-)
+  m.sender(static_cast<uint32_t>(id_));
+  m.step(clock_.step);
+  m.stamp(clock_.t);
+  m.master(static_cast<uint32_t>(master));
+  m.request_id(request_id);
+  m.x(to_std(x_));
+  m.Phi(to_msg(Phi_));
+  m.P(to_msg(P_));
+  return m;
+}
+
+std::optional<msg::UpdateMessage> ImdclAgent::make_update(const MeasurementSample& measurement,
+                                                          const MeasurementModel& model,
+                                                          const msg::LandmarkMessage* landmark) {
+  if (measurement.observer != id_) throw std::invalid_argument("ImdclAgent::make_update: not the observer");
+  clock_.require_step(measurement.step, id_);
+  const bool relative = models::is_relative(measurement.kind);
+  std::optional<detail::MasterTerms> t;
+  int b = id_;
+  if (relative) {
+    b = measurement.target;
+    if (!landmark) throw std::invalid_argument("ImdclAgent::make_update: relative measurement needs a landmark-message");
+    if (static_cast<int>(landmark->sender()) != b || landmark->step() != measurement.step ||
+        static_cast<int>(landmark->master()) != id_) {
+      throw std::invalid_argument("ImdclAgent::make_update: landmark-message does not match the measurement");
+    }
+    const Eigen::VectorXd xb = to_eigen(landmark->x());
+    const Eigen::MatrixXd Pb = to_eigen(landmark->P());
+    const Eigen::MatrixXd Phib = to_eigen(landmark->Phi());
+    const Eigen::MatrixXd Pi_ab = Pi(id_, b);  // Pi^a_ab
+    t = detail::master_terms(measurement, model, x_, P_, Phi_, &xb, &Pb, &Phib, &Pi_ab, gate_);
+  } else {
+    t = detail::master_terms(measurement, model, x_, P_, Phi_, nullptr, nullptr, nullptr, nullptr, gate_);
+  }
+  if (!t) return std::nullopt;
+  // (25) update-message = (a, b, r_bar^a, Gamma_a, Gamma_b, Phi^bT H~_b^T S^-1/2, Phi^aT H~_a^T S^-1/2)
+  msg::UpdateMessage u;
+  u.sender(static_cast<uint32_t>(id_));
+  u.step(clock_.step);
+  u.stamp(clock_.t);
+  u.landmark_robot(static_cast<uint32_t>(b));
+  u.r_bar(to_std(t->w.r_bar));
+  u.Gamma_a(to_msg(t->Gamma_a));
+  u.Gamma_b(to_msg(t->Gamma_b));
+  u.PhiT_HT_Sinv_b(to_msg(t->A_b));
+  u.PhiT_HT_Sinv_a(to_msg(t->A_a));
+  return u;
+}
+
+void ImdclAgent::apply(const msg::UpdateMessage& update) {
+  clock_.require_step(update.step(), id_);
+  const int a = static_cast<int>(update.sender());
+  const int b = static_cast<int>(update.landmark_robot());
+  if (!in_team(a) || !in_team(b)) throw std::invalid_argument("ImdclAgent::apply: update of robots not in team");
+  const Eigen::VectorXd r_bar = to_eigen(update.r_bar());
+  const Eigen::MatrixXd A_b = to_eigen(update.PhiT_HT_Sinv_b());
+  const Eigen::MatrixXd A_a = to_eigen(update.PhiT_HT_Sinv_a());
+
+  // (26) Gamma_j = Pi^i_jb A_b - Pi^i_ja A_a for j not in {a, b}, from the Pi of before this update;
+  // Gamma_a, Gamma_b from the message (once when a == b: absolute measurement, A_a = 0).
+  std::map<int, Eigen::MatrixXd> gamma;
+  for (const TeamMember& m : team_) {
+    const int j = m.id;
+    if (j == a) {
+      gamma.emplace(j, to_eigen(update.Gamma_a()));
+    } else if (j == b) {
+      gamma.emplace(j, to_eigen(update.Gamma_b()));
+    } else if (a == b) {
+      gamma.emplace(j, Pi(j, b) * A_b);
+    } else {
+      gamma.emplace(j, Pi(j, b) * A_b - Pi(j, a) * A_a);
+    }
+  }
+  const Eigen::MatrixXd& Gi = gamma.at(id_);
+  x_.noalias() += Phi_ * (Gi * r_bar);  // (27a)
+  const Eigen::MatrixXd PhiGi = Phi_ * Gi;
+  P_.noalias() -= PhiGi * PhiGi.transpose();  // (27b)
+  for (auto& [pair, pi] : pi_) {
+    pi.noalias() -= gamma.at(pair.first) * gamma.at(pair.second).transpose();  // (27c)
+  }
+}
+
+void ImdclAgent::remove_robot(int id) {
+  if (id == id_) throw std::invalid_argument("ImdclAgent::remove_robot: cannot remove oneself");
+  if (!in_team(id)) throw std::invalid_argument("ImdclAgent::remove_robot: not in team");
+  for (auto it = pi_.begin(); it != pi_.end();) {
+    if (it->first.first == id || it->first.second == id) {
+      it = pi_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  team_.erase(std::find_if(team_.begin(), team_.end(), [&](const TeamMember& m) { return m.id == id; }));
+}
+
+std::size_t ImdclAgent::storage_bytes() const {
+  std::size_t bytes = doubles_bytes(x_) + doubles_bytes(P_) + doubles_bytes(Phi_);
+  for (const auto& [pair, pi] : pi_) bytes += doubles_bytes(pi);
+  return bytes;
+}
+
+}  // namespace coopnav::estimation

@@ -1,0 +1,5 @@
+# Tests of common/eval.
+coopnav_add_gtest(NAME test_eval_metrics
+  SOURCES test_metrics.cpp
+  LIBS coopnav_eval
+  LABELS eval)
