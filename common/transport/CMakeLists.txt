@@ -1,7 +1,7 @@
 # coopnav_convert: the single IDL <-> Eigen conversion (used by estimators and transport).
 add_library(coopnav_convert STATIC src/convert.cpp)
 target_include_directories(coopnav_convert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(coopnav_convert PUBLIC coopnav_msgs Eigen3::Eigen)
+target_link_libraries(coopnav_convert PUBLIC coopnav_msgs coopnav_models Eigen3::Eigen)
 target_compile_options(coopnav_convert PRIVATE ${COOPNAV_WARNINGS})
 
 # coopnav_transport: the Bus, its in-process and Fast DDS implementations, message validation.

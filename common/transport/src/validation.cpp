@@ -257,7 +257,9 @@ std::optional<Rejection> MessageValidator::check_body(const msg::LandmarkMessage
   COOPNAV_TRY(robot(team_, m.master(), "master"));
   const int n = team_.state_dim(m.sender());
   COOPNAV_TRY(c.vector(m.x(), n, "x"));
-  COOPNAV_TRY(c.matrix(m.Phi(), n, n, "Phi"));
+  // Phi is n x n (IMDCL) or empty (covariance intersection keeps none).
+  const long phi_n = m.Phi().rows() == 0 && m.Phi().cols() == 0 ? 0 : n;
+  COOPNAV_TRY(c.matrix(m.Phi(), phi_n, phi_n, "Phi"));
   COOPNAV_TRY(c.matrix(m.P(), n, n, "P"));
   COOPNAV_TRY(c.length(m.Pi(), "Pi"));
   if (m.pi_ids().size() != m.Pi().size()) return fail(reject::kWrongSize, "pi_ids and Pi differ in length");
@@ -273,7 +275,13 @@ std::optional<Rejection> MessageValidator::check_body(const msg::UpdateMessage& 
   COOPNAV_TRY(robot(team_, m.sender(), "master"));
   COOPNAV_TRY(robot(team_, m.landmark_robot(), "landmark robot"));
   const long dim = static_cast<long>(m.r_bar().size());
-  if (dim < 1 || dim > 3) return fail(reject::kWrongSize, "r_bar has " + std::to_string(dim) + " values, expected 1..3");
+  if (dim > 3) return fail(reject::kWrongSize, "r_bar has " + std::to_string(dim) + " values, expected 1..3");
+  if (dim == 0) {  // a gated-out update: nothing may be attached
+    for (const auto* M : {&m.Gamma_a(), &m.Gamma_b(), &m.PhiT_HT_Sinv_a(), &m.PhiT_HT_Sinv_b()}) {
+      COOPNAV_TRY(c.matrix(*M, 0, 0, "matrix of a gated-out update"));
+    }
+    return {};
+  }
   COOPNAV_TRY(c.vector(m.r_bar(), dim, "r_bar"));
   const int na = team_.state_dim(m.sender());
   const int nb = team_.state_dim(m.landmark_robot());
@@ -289,7 +297,8 @@ std::optional<Rejection> MessageValidator::check_body(const msg::UpdateMessageAl
   COOPNAV_TRY(robot(team_, m.sender(), "master"));
   COOPNAV_TRY(robot(team_, m.landmark_robot(), "landmark robot"));
   const long dim = static_cast<long>(m.r_bar().size());
-  if (dim < 1 || dim > 3) return fail(reject::kWrongSize, "r_bar has " + std::to_string(dim) + " values, expected 1..3");
+  if (dim > 3) return fail(reject::kWrongSize, "r_bar has " + std::to_string(dim) + " values, expected 1..3");
+  if (dim == 0 && !m.Gamma().empty()) return fail(reject::kWrongSize, "a gated-out update carries Gamma");
   COOPNAV_TRY(c.vector(m.r_bar(), dim, "r_bar"));
   COOPNAV_TRY(c.length(m.Gamma(), "Gamma"));
   if (m.gamma_ids().size() != m.Gamma().size()) return fail(reject::kWrongSize, "gamma_ids and Gamma differ in length");
@@ -312,7 +321,8 @@ std::optional<Rejection> MessageValidator::check_body(const msg::CiMessage& m) c
   if (m.kind() != msg::POSE_ESTIMATE && m.kind() != msg::DIRECT_UPDATE) {
     return fail(reject::kBadValue, "unknown CI kind");
   }
-  const int n = team_.state_dim(m.target());
+  // An empty estimate marks an update slot that produced nothing for the target (absolute, gated).
+  const long n = m.x().empty() && m.P().data().empty() ? 0 : team_.state_dim(m.target());
   COOPNAV_TRY(c.vector(m.x(), n, "x"));
   COOPNAV_TRY(c.matrix(m.P(), n, n, "P"));
   return {};

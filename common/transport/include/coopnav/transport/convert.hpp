@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "Common.h"
+#include "Localization.h"
+#include "coopnav/models/sensor_data.hpp"
 
 namespace coopnav::transport {
 
@@ -19,5 +21,15 @@ std::vector<double> to_std(const Eigen::VectorXd& v);
 
 /// True when the matrix is well formed: rows * cols == data.size() (no throw).
 bool well_formed(const msg::Matrix& m);
+
+msg::MeasurementKind to_msg(models::MeasurementKind kind);
+models::MeasurementKind from_msg(msg::MeasurementKind kind);
+
+/// Sensor data <-> messages (header fields sender / step / stamp filled from the sample; seq left 0
+/// for the publisher). A measurement's target -1 (absolute kinds) travels as 0.
+msg::Odometry to_msg(const models::OdometrySample& o, double dt);
+models::OdometrySample from_msg(const msg::Odometry& o);
+msg::Measurement to_msg(const models::MeasurementSample& m);
+models::MeasurementSample from_msg(const msg::Measurement& m);
 
 }  // namespace coopnav::transport

@@ -1,0 +1,6 @@
+# coopnav_protocol: the message protocol of each algorithm as plain event-driven nodes over a Bus.
+add_library(coopnav_protocol STATIC src/agent_nodes.cpp src/fusion_center_node.cpp src/team_runner.cpp)
+target_include_directories(coopnav_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(coopnav_protocol PUBLIC coopnav_estimation coopnav_transport coopnav_sim coopnav_models
+  PRIVATE spdlog::spdlog)
+target_compile_options(coopnav_protocol PRIVATE ${COOPNAV_WARNINGS})

@@ -1,0 +1,47 @@
+// One run of a whole team in this process, through the in-process Bus and the same protocol nodes the
+// agent processes use (agent_node.hpp). Used by `coopnav mc` (thousands of runs) and by the tests that
+// compare the processes over DDS with the in-process result.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <vector>
+
+#include "coopnav/protocol/agent_node.hpp"
+#include "coopnav/sim/simulator.hpp"
+
+namespace coopnav::protocol {
+
+struct RobotTrack {
+  int id = 0;
+  std::vector<StepEstimate> estimates;  ///< steps 0.. while the robot is in the team
+};
+
+struct TeamRunResult {
+  Algorithm algorithm = Algorithm::Imdcl;
+  std::map<int, RobotTrack> robots;
+  std::map<int, transport::TrafficCounter> sent;      ///< per agent: messages and CDR bytes published
+  std::map<int, transport::TrafficCounter> received;  ///< per agent
+  transport::TrafficCounter center_sent;              ///< fusion center (centralized mode)
+  long gate_rejections = 0;
+  std::size_t rejected_messages = 0;  ///< by the validation layer (0 in a clean run)
+};
+
+/// The team as the protocol sees it: every robot's id and state size, gate and CI options from the
+/// scenario's algorithm_options (`gate: {enabled, probability}`, `ci_weight: optimize|<number>`,
+/// `ci_criterion: trace|determinant`).
+TeamConfig team_config(const sim::Simulator& sim);
+
+/// Initial estimates of every robot in Monte Carlo run `run`.
+std::vector<estimation::RobotInit> initial_robots(const sim::Simulator& sim, std::uint64_t run);
+
+/// The validator's view of the team (robot ids, state sizes, landmark ids).
+transport::TeamDescription team_description(const sim::Simulator& sim);
+
+/// Runs `algorithm` over the whole scenario for Monte Carlo run `run`. Naive CL has no distributed form
+/// and runs as one object (estimation::NaiveCl); every other algorithm runs as nodes on an in-process Bus.
+/// Throws std::runtime_error naming what a node waits for if a step cannot complete (a protocol bug).
+TeamRunResult run_team_in_process(const sim::Simulator& sim, Algorithm algorithm, std::uint64_t run,
+                                  const TeamConfig& team);
+
+}  // namespace coopnav::protocol

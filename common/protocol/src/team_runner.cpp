@@ -1,0 +1,175 @@
+#include "coopnav/protocol/team_runner.hpp"
+
+#include <stdexcept>
+
+#include "coopnav/estimation/naive_cl.hpp"
+#include "coopnav/transport/inprocess_bus.hpp"
+
+namespace coopnav::protocol {
+
+namespace {
+
+double json_number(const nlohmann::json& j, const char* key, double fallback) {
+  return j.contains(key) && j.at(key).is_number() ? j.at(key).get<double>() : fallback;
+}
+
+}  // namespace
+
+TeamConfig team_config(const sim::Simulator& sim) {
+  TeamConfig t;
+  for (int id : sim.robot_ids()) t.members.push_back({id, sim.motion_model(id).state_dim()});
+  const auto& o = sim.scenario().algorithm_options;
+  if (o.is_object()) {
+    if (o.contains("gate") && o.at("gate").is_object()) {
+      const auto& g = o.at("gate");
+      t.gate.enabled = g.value("enabled", false);
+      t.gate.probability = json_number(g, "probability", t.gate.probability);
+    }
+    if (o.contains("ci_weight")) {
+      const auto& w = o.at("ci_weight");
+      if (w.is_number()) t.ci.fixed_omega = w.get<double>();
+      else if (!(w.is_string() && w.get<std::string>() == "optimize"))
+        throw std::invalid_argument("algorithm_options.ci_weight: expected 'optimize' or a number in (0, 1)");
+    }
+    if (o.contains("ci_criterion")) {
+      const auto c = o.at("ci_criterion").get<std::string>();
+      if (c == "trace") t.ci.criterion = estimation::CiCriterion::Trace;
+      else if (c == "determinant") t.ci.criterion = estimation::CiCriterion::Determinant;
+      else throw std::invalid_argument("algorithm_options.ci_criterion: expected 'trace' or 'determinant'");
+    }
+    t.ci.gate = t.gate;
+  }
+  return t;
+}
+
+std::vector<estimation::RobotInit> initial_robots(const sim::Simulator& sim, std::uint64_t run) {
+  std::vector<estimation::RobotInit> out;
+  for (int id : sim.robot_ids()) {
+    const auto ic = sim.initial_condition(id, run);
+    estimation::RobotInit r;
+    r.id = id;
+    r.motion = std::make_shared<models::Unicycle>(sim.motion_model(id));
+    r.x0 = ic.x_hat;
+    r.P0 = ic.P;
+    out.push_back(r);
+  }
+  return out;
+}
+
+transport::TeamDescription team_description(const sim::Simulator& sim) {
+  transport::TeamDescription d;
+  for (int id : sim.robot_ids()) {
+    d.state_dims[static_cast<std::uint32_t>(id)] = sim.motion_model(id).state_dim();
+    d.input_dims[static_cast<std::uint32_t>(id)] = sim.motion_model(id).input_dim();
+  }
+  for (const auto& l : sim.scenario().landmarks) d.landmarks[static_cast<std::uint32_t>(l.id)] = true;
+  return d;
+}
+
+namespace {
+
+TeamRunResult run_naive(const sim::Simulator& sim, std::uint64_t run, const TeamConfig& team) {
+  TeamRunResult result;
+  result.algorithm = Algorithm::Naive;
+  const auto inits = initial_robots(sim, run);
+  estimation::NaiveCl naive(inits, 0, 0.0, team.gate);
+  for (const auto& r : inits) result.robots[r.id].id = r.id;
+  for (const auto& r : inits) result.robots[r.id].estimates.push_back({0, 0.0, r.x0, r.P0});
+  for (const auto& step : sim.generate({std::nullopt, run})) {
+    for (int id : naive.robots()) {
+      if (!sim.in_team(id, step.step)) naive.remove_robot(id);
+    }
+    naive.propagate(step.odometry);
+    naive.update(step.measurements);
+    for (int id : naive.robots()) result.robots[id].estimates.push_back({step.step, step.t, naive.x(id), naive.P(id)});
+  }
+  result.gate_rejections = naive.gate_rejections();
+  return result;
+}
+
+}  // namespace
+
+TeamRunResult run_team_in_process(const sim::Simulator& sim, Algorithm algorithm, std::uint64_t run,
+                                  const TeamConfig& team) {
+  if (algorithm == Algorithm::Naive) return run_naive(sim, run, team);
+
+  TeamRunResult result;
+  result.algorithm = algorithm;
+  const auto desc = team_description(sim);
+  transport::InProcessNetwork network;
+
+  struct Member {
+    std::unique_ptr<transport::InProcessBus> bus;
+    std::unique_ptr<transport::MessageValidator> validator;
+    std::unique_ptr<AgentNode> node;
+  };
+  std::map<int, Member> members;
+  const auto inits = initial_robots(sim, run);
+  for (const auto& init : inits) {
+    Member m;
+    m.bus = network.join();
+    m.validator = std::make_unique<transport::MessageValidator>(desc);
+    m.node = make_agent_node(algorithm, team, init, 0, 0.0, *m.bus, *m.validator);
+    result.robots[init.id] = {init.id, {{0, 0.0, init.x0, init.P0}}};
+    members.emplace(init.id, std::move(m));
+  }
+  std::unique_ptr<transport::InProcessBus> center_bus;
+  std::unique_ptr<transport::MessageValidator> center_validator;
+  std::unique_ptr<FusionCenterNode> center;
+  if (needs_fusion_center(algorithm)) {
+    center_bus = network.join();
+    center_validator = std::make_unique<transport::MessageValidator>(desc);
+    center = std::make_unique<FusionCenterNode>(team, inits, 0, 0.0, *center_bus, *center_validator);
+  }
+
+  auto retire = [&](int id, const Member& m) {
+    result.sent[id] = m.bus->statistics().total_sent();
+    result.received[id] = m.bus->statistics().total_received();
+    result.gate_rejections += m.node->gate_rejections();
+    result.rejected_messages += m.validator->rejected_total();
+  };
+
+  for (const auto& step : sim.generate({std::nullopt, run})) {
+    // Robots that leave the team for good at this step say so and go.
+    for (auto it = members.begin(); it != members.end();) {
+      if (!sim.in_team(it->first, step.step)) {
+        it->second.node->leave(step.step, step.t);
+        retire(it->first, it->second);
+        it = members.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    for (auto& [id, m] : members) {
+      const models::OdometrySample* u = nullptr;
+      for (const auto& o : step.odometry) {
+        if (o.robot == id) u = &o;
+      }
+      if (!u) throw std::runtime_error("no odometry for robot " + std::to_string(id) + " at step " + std::to_string(step.step));
+      std::vector<models::MeasurementSample> own;
+      for (const auto& z : step.measurements) {
+        if (z.observer == id) own.push_back(z);
+      }
+      m.node->start_step(*u, std::move(own));
+    }
+    network.run_until_idle();
+    for (auto& [id, m] : members) {
+      if (!m.node->step_done()) {
+        std::string why;
+        for (auto& [_, n] : members) why += "\n  " + n.node->status();
+        if (center) why += "\n  " + center->status();
+        throw std::runtime_error("step " + std::to_string(step.step) + " did not complete:" + why);
+      }
+      result.robots[id].estimates.push_back(m.node->estimate());
+    }
+  }
+  for (auto& [id, m] : members) retire(id, m);
+  if (center) {
+    result.center_sent = center_bus->statistics().total_sent();
+    result.gate_rejections += center->filter().gate_rejections();
+    result.rejected_messages += center_validator->rejected_total();
+  }
+  return result;
+}
+
+}  // namespace coopnav::protocol

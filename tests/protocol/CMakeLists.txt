@@ -1,0 +1,2 @@
+coopnav_add_gtest(NAME test_protocol SOURCES test_team_runner.cpp
+  LIBS coopnav_protocol coopnav_io LABELS protocol)

@@ -1,0 +1,122 @@
+// The protocol nodes over the in-process Bus reproduce the centralized filter: IMDCL (Algorithms 2 and 3)
+// and the fusion-center mode against CentralizedEkf driven directly (no bus, no protocol), on a random
+// measurement graph with several interim masters per step and a robot leaving halfway. CI over the bus
+// against CiAgents driven directly in the same order.
+#include <gtest/gtest.h>
+
+#include "coopnav/estimation/centralized_ekf.hpp"
+#include "coopnav/io/scenario.hpp"
+#include "coopnav/models/measurement_models.hpp"
+#include "coopnav/protocol/team_runner.hpp"
+
+using namespace coopnav;
+
+namespace {
+
+sim::Simulator scenario(const std::string& name) {
+  return sim::Simulator(io::load_scenario(std::string(COOPNAV_SOURCE_DIR) + "/configs/scenarios/" + name));
+}
+
+/// Relative deviation of a from b, scaled by b's magnitude (at least 1).
+double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
+}
+
+struct Reference {
+  std::map<int, std::vector<protocol::StepEstimate>> tracks;
+};
+
+Reference centralized_direct(const sim::Simulator& sim, std::uint64_t run) {
+  Reference ref;
+  const auto inits = protocol::initial_robots(sim, run);
+  estimation::CentralizedEkf ekf(inits, 0, 0.0, protocol::team_config(sim).gate);
+  for (const auto& r : inits) ref.tracks[r.id].push_back({0, 0.0, r.x0, r.P0});
+  for (const auto& step : sim.generate({std::nullopt, run})) {
+    for (int id : ekf.robots()) {
+      if (!sim.in_team(id, step.step)) ekf.remove_robot(id);
+    }
+    ekf.propagate(step.odometry);
+    ekf.update(step.measurements);
+    for (int id : ekf.robots()) ref.tracks[id].push_back({step.step, step.t, ekf.x(id), ekf.P(id)});
+  }
+  return ref;
+}
+
+void expect_equal_tracks(const protocol::TeamRunResult& got, const Reference& ref, double tol, const char* what) {
+  double worst_x = 0, worst_P = 0;
+  std::size_t compared = 0;
+  for (const auto& [id, track] : ref.tracks) {
+    const auto& mine = got.robots.at(id).estimates;
+    ASSERT_EQ(mine.size(), track.size()) << what << " robot " << id;
+    for (std::size_t k = 0; k < track.size(); ++k) {
+      ASSERT_EQ(mine[k].step, track[k].step);
+      worst_x = std::max(worst_x, rel(mine[k].x, track[k].x));
+      worst_P = std::max(worst_P, rel(mine[k].P, track[k].P));
+      ++compared;
+    }
+  }
+  EXPECT_LE(worst_x, tol) << what;
+  EXPECT_LE(worst_P, tol) << what;
+  std::printf("[figure] %s over the in-process bus vs centralized EKF: %zu robot-steps, max rel dev x %.2e, P %.2e\n",
+              what, compared, worst_x, worst_P);
+}
+
+}  // namespace
+
+class ProtocolExactness : public ::testing::TestWithParam<protocol::Algorithm> {};
+
+TEST_P(ProtocolExactness, EqualsCentralizedEveryStep) {
+  const auto sim = scenario("random_8robots.yaml");
+  const auto team = protocol::team_config(sim);
+  const auto ref = centralized_direct(sim, 1);
+  const auto got = protocol::run_team_in_process(sim, GetParam(), 1, team);
+  EXPECT_EQ(got.rejected_messages, 0u);
+  expect_equal_tracks(got, ref, 1e-9, protocol::to_string(GetParam()));
+  // Robot 8 leaves halfway: its track stops, the others go on.
+  EXPECT_LT(got.robots.at(8).estimates.size(), got.robots.at(1).estimates.size());
+}
+
+INSTANTIATE_TEST_SUITE_P(Algorithms, ProtocolExactness,
+                         ::testing::Values(protocol::Algorithm::Imdcl, protocol::Algorithm::ImdclAlt,
+                                           protocol::Algorithm::Centralized),
+                         [](const auto& info) { return std::string(protocol::to_string(info.param)); });
+
+TEST(ProtocolMessages, ImdclCostsPerStepMatchTheProtocol) {
+  // Fig. 3 scenario: per step 1 heartbeat per agent; per relative measurement 1 request, 1 landmark-message
+  // and 1 update-message; per absolute measurement 1 update-message.
+  const auto sim = scenario("kia_fig3.yaml");
+  long relative = 0, absolute = 0;
+  for (const auto& step : sim.generate({std::nullopt, 0})) {
+    for (const auto& z : step.measurements) (models::is_relative(z.kind) ? relative : absolute)++;
+  }
+  const auto got = protocol::run_team_in_process(sim, protocol::Algorithm::Imdcl, 0, protocol::team_config(sim));
+  std::size_t sent = 0;
+  for (const auto& [id, c] : got.sent) sent += c.messages;
+  const std::size_t heartbeats = 3 * static_cast<std::size_t>(sim.num_steps());
+  EXPECT_EQ(sent, heartbeats + 3 * relative + absolute);
+}
+
+TEST(ProtocolCi, OverTheBusEqualsDirectCiAgents) {
+  const auto sim = scenario("kia_fig7.yaml");
+  const auto team = protocol::team_config(sim);
+  const auto got = protocol::run_team_in_process(sim, protocol::Algorithm::Ci, 2, team);
+  // Direct: the same CiAgents, driven by calls in canonical order.
+  std::map<int, estimation::CiAgent> agents;
+  for (const auto& init : protocol::initial_robots(sim, 2)) agents.emplace(init.id, estimation::CiAgent(init, 0, 0.0, team.ci));
+  double worst = 0;
+  for (const auto& step : sim.generate({std::nullopt, 2})) {
+    for (const auto& u : step.odometry) agents.at(u.robot).propagate(u);
+    for (const auto& z : step.measurements) {
+      auto model = models::make_measurement_model(z.kind, z.landmark_position);
+      auto& a = agents.at(z.observer);
+      std::optional<msg::LandmarkMessage> lm;
+      if (estimation::CiAgent::needs_landmark(z.kind)) lm = agents.at(z.target).landmark_message(z.observer, 1);
+      if (auto m = a.process(z, *model, lm ? &*lm : nullptr)) agents.at(static_cast<int>(m->target())).apply(*m);
+    }
+    for (auto& [id, a] : agents) {
+      const auto& e = got.robots.at(id).estimates.at(static_cast<std::size_t>(step.step));
+      worst = std::max({worst, rel(e.x, a.x()), rel(e.P, a.P())});
+    }
+  }
+  EXPECT_LE(worst, 1e-12);
+}
