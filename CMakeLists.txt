@@ -27,6 +27,9 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
+# Every executable in build/bin, so the launcher finds the agents next to itself.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
 # Warnings for our own code only (generated IDL code is compiled without them).
 set(COOPNAV_WARNINGS -Wall -Wextra)
 

@@ -9,7 +9,7 @@ DOMAIN=$(( 100 + $$ % 100 ))
 echo "== coopnav demo: 12 agent-sized DDS processes on this host (profile 'default', domain $DOMAIN) =="
 pids=()
 for id in $(seq 1 12); do
-  "$BUILD/tools/coopnav-dds-probe" --qos "$QOS:default" --id "$id" --team 12 --samples 30 \
+  "$BUILD/bin/coopnav-dds-probe" --qos "$QOS:default" --id "$id" --team 12 --samples 30 \
     --domain "$DOMAIN" --timeout 60 &
   pids+=($!)
 done

@@ -120,3 +120,10 @@ TEST(ProtocolCi, OverTheBusEqualsDirectCiAgents) {
   }
   EXPECT_LE(worst, 1e-12);
 }
+
+TEST(ProtocolCi, RandomGraphCompletesEveryStep) {
+  const auto sim = scenario("random_8robots.yaml");
+  const auto got = protocol::run_team_in_process(sim, protocol::Algorithm::Ci, 0, protocol::team_config(sim));
+  EXPECT_EQ(got.rejected_messages, 0u);
+  EXPECT_EQ(got.robots.at(1).estimates.size(), static_cast<std::size_t>(sim.num_steps() + 1));
+}

@@ -26,7 +26,7 @@ struct Result {
 };
 
 Result run_team(const std::string& profile, int team, int domain) {
-  const std::string probe = std::string(COOPNAV_BINARY_DIR) + "/tools/coopnav-dds-probe";
+  const std::string probe = std::string(COOPNAV_BINARY_DIR) + "/bin/coopnav-dds-probe";
   const std::string dir = ::testing::TempDir();
   std::vector<pid_t> pids;
   const auto start = std::chrono::steady_clock::now();

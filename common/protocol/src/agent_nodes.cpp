@@ -135,6 +135,10 @@ public:
     validator.subscribe<msg::LandmarkRequest>(bus, [this](const msg::LandmarkRequest& r) { on_request(r); });
     validator.subscribe<msg::LandmarkMessage>(bus, [this](const msg::LandmarkMessage& l) { on_landmark(l); });
     validator.subscribe<SlotMessage>(bus, [this](const SlotMessage& s) { on_slot(s); });
+    out_.prepare<msg::Heartbeat>();
+    out_.prepare<msg::LandmarkRequest>();
+    out_.prepare<msg::LandmarkMessage>();
+    out_.prepare<SlotMessage>();
     started_ = true;  // step0 itself needs no protocol: it is done
     slots_known_ = true;
   }
@@ -308,6 +312,7 @@ private:
     const bool relative = Traits::needs_landmark(z.kind);
     if (relative && !have_landmark_) {
       if (!live_.count(z.target)) {  // the landmark robot is gone: nothing to do with this measurement
+        waiting_request_ = 0;
         publish_slot(Traits::skip(z.target), order);
         ++own_issued_;
         return;
@@ -331,7 +336,7 @@ private:
     }
     have_landmark_ = false;
     waiting_request_ = 0;
-    publish_slot(s ? *s : Traits::skip(z.target < 0 ? id_ : z.target), order);
+    publish_slot(s ? *s : Traits::skip(models::is_relative(z.kind) ? z.target : id_), order);
     ++own_issued_;
   }
 
@@ -396,6 +401,9 @@ public:
     current_ = {step0, t0, self.x0, self.P0};
     have_ = true;
     validator.subscribe<msg::Estimate>(bus, [this](const msg::Estimate& e) { on_estimate(e); });
+    out_.prepare<msg::Odometry>();
+    out_.prepare<msg::MeasurementSet>();
+    out_.prepare<msg::Heartbeat>();
   }
   int id() const override { return id_; }
   void start_step(const OdometrySample& odometry, std::vector<MeasurementSample> measurements) override {

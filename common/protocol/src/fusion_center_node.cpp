@@ -28,6 +28,8 @@ FusionCenterNode::FusionCenterNode(const TeamConfig& team, std::vector<estimatio
     for (const auto& z : set.measurements()) list.push_back(transport::from_msg(z));
     advance();
   });
+  out_.prepare<msg::Estimate>();
+  out_.prepare<msg::JointEstimate>();
   validator.subscribe<msg::Heartbeat>(bus, [this](const msg::Heartbeat& h) {
     if (h.role() == msg::AGENT && h.done()) {
       leaving_[h.step()].insert(static_cast<int>(h.sender()));

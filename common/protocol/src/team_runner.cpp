@@ -18,7 +18,11 @@ double json_number(const nlohmann::json& j, const char* key, double fallback) {
 TeamConfig team_config(const sim::Simulator& sim) {
   TeamConfig t;
   for (int id : sim.robot_ids()) t.members.push_back({id, sim.motion_model(id).state_dim()});
-  const auto& o = sim.scenario().algorithm_options;
+  apply_algorithm_options(sim.scenario().algorithm_options, t);
+  return t;
+}
+
+void apply_algorithm_options(const nlohmann::json& o, TeamConfig& t) {
   if (o.is_object()) {
     if (o.contains("gate") && o.at("gate").is_object()) {
       const auto& g = o.at("gate");
@@ -39,7 +43,6 @@ TeamConfig team_config(const sim::Simulator& sim) {
     }
     t.ci.gate = t.gate;
   }
-  return t;
 }
 
 std::vector<estimation::RobotInit> initial_robots(const sim::Simulator& sim, std::uint64_t run) {
@@ -66,18 +69,37 @@ transport::TeamDescription team_description(const sim::Simulator& sim) {
   return d;
 }
 
+RunInput simulated_run(const sim::Simulator& sim, std::uint64_t run) {
+  RunInput in;
+  in.robots = initial_robots(sim, run);
+  in.steps = sim.generate({std::nullopt, run});
+  in.description = team_description(sim);
+  in.team = team_config(sim);
+  in.dt = sim.scenario().dt;
+  for (int id : sim.robot_ids()) {
+    in.truth[id] = sim.truth_trajectory(id);
+    for (long k = 0; k <= sim.num_steps(); ++k) {
+      if (!sim.in_team(id, k)) {
+        in.leave_step[id] = k;
+        break;
+      }
+    }
+  }
+  return in;
+}
+
 namespace {
 
-TeamRunResult run_naive(const sim::Simulator& sim, std::uint64_t run, const TeamConfig& team) {
+TeamRunResult run_naive(const RunInput& input) {
   TeamRunResult result;
   result.algorithm = Algorithm::Naive;
-  const auto inits = initial_robots(sim, run);
-  estimation::NaiveCl naive(inits, 0, 0.0, team.gate);
+  const auto& inits = input.robots;
+  estimation::NaiveCl naive(inits, 0, 0.0, input.team.gate);
   for (const auto& r : inits) result.robots[r.id].id = r.id;
   for (const auto& r : inits) result.robots[r.id].estimates.push_back({0, 0.0, r.x0, r.P0});
-  for (const auto& step : sim.generate({std::nullopt, run})) {
+  for (const auto& step : input.steps) {
     for (int id : naive.robots()) {
-      if (!sim.in_team(id, step.step)) naive.remove_robot(id);
+      if (!input.in_team(id, step.step)) naive.remove_robot(id);
     }
     naive.propagate(step.odometry);
     naive.update(step.measurements);
@@ -91,11 +113,18 @@ TeamRunResult run_naive(const sim::Simulator& sim, std::uint64_t run, const Team
 
 TeamRunResult run_team_in_process(const sim::Simulator& sim, Algorithm algorithm, std::uint64_t run,
                                   const TeamConfig& team) {
-  if (algorithm == Algorithm::Naive) return run_naive(sim, run, team);
+  auto input = simulated_run(sim, run);
+  input.team = team;
+  return run_team_in_process(input, algorithm);
+}
+
+TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm) {
+  if (algorithm == Algorithm::Naive) return run_naive(input);
 
   TeamRunResult result;
   result.algorithm = algorithm;
-  const auto desc = team_description(sim);
+  const auto& desc = input.description;
+  const auto& team = input.team;
   transport::InProcessNetwork network;
 
   struct Member {
@@ -104,7 +133,7 @@ TeamRunResult run_team_in_process(const sim::Simulator& sim, Algorithm algorithm
     std::unique_ptr<AgentNode> node;
   };
   std::map<int, Member> members;
-  const auto inits = initial_robots(sim, run);
+  const auto& inits = input.robots;
   for (const auto& init : inits) {
     Member m;
     m.bus = network.join();
@@ -129,10 +158,10 @@ TeamRunResult run_team_in_process(const sim::Simulator& sim, Algorithm algorithm
     result.rejected_messages += m.validator->rejected_total();
   };
 
-  for (const auto& step : sim.generate({std::nullopt, run})) {
+  for (const auto& step : input.steps) {
     // Robots that leave the team for good at this step say so and go.
     for (auto it = members.begin(); it != members.end();) {
-      if (!sim.in_team(it->first, step.step)) {
+      if (!input.in_team(it->first, step.step)) {
         it->second.node->leave(step.step, step.t);
         retire(it->first, it->second);
         it = members.erase(it);

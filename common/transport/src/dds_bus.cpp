@@ -142,6 +142,8 @@ struct DdsBus::Impl : public dds::DomainParticipantListener {
   std::condition_variable cv;
   std::deque<Received> queue;
   std::map<std::string, std::vector<std::string>> peers;  // guid -> announced locators
+  std::map<std::string, std::string> names;               // guid -> participant name
+  std::map<std::string, bool> alive;                      // participant name -> alive
   BusStatistics stats;
 
   ~Impl() override {
@@ -187,9 +189,12 @@ struct DdsBus::Impl : public dds::DomainParticipantListener {
       add(info.info.default_locators.unicast, "user-unicast");
       add(info.info.default_locators.multicast, "user-multicast");
       peers[guid.str()] = std::move(locs);
+      names[guid.str()] = info.info.m_participantName.to_string();
+      alive[info.info.m_participantName.to_string()] = true;
     } else if (info.status == rtps::ParticipantDiscoveryInfo::REMOVED_PARTICIPANT ||
                info.status == rtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT) {
       peers.erase(guid.str());
+      if (auto it = names.find(guid.str()); it != names.end()) alive[it->second] = false;
     }
   }
 
@@ -262,12 +267,34 @@ DdsBus::DdsBus(const DdsConfig& config) : impl_(std::make_unique<Impl>()) {
 
 DdsBus::~DdsBus() = default;
 
-void DdsBus::publish_raw(const TopicInfo& info, const void* sample) {
+void DdsBus::prepare_raw(const TopicInfo& info) {
   auto& t = impl_->endpoints(info);
   if (!t.writer) {
     t.writer = impl_->publisher->create_datawriter_with_profile(t.topic, impl_->config.profile + "_writer");
     if (!t.writer) throw std::runtime_error("cannot create writer for " + std::string(info.name));
   }
+}
+
+DdsBus::MatchCounts DdsBus::matched(std::string_view topic) const {
+  MatchCounts m;
+  auto it = impl_->topics.find(topic);
+  if (it == impl_->topics.end()) return m;
+  if (it->second.writer) {
+    dds::PublicationMatchedStatus s;
+    it->second.writer->get_publication_matched_status(s);
+    m.writer_matched = s.current_count;
+  }
+  if (it->second.reader) {
+    dds::SubscriptionMatchedStatus s;
+    it->second.reader->get_subscription_matched_status(s);
+    m.reader_matched = s.current_count;
+  }
+  return m;
+}
+
+void DdsBus::publish_raw(const TopicInfo& info, const void* sample) {
+  prepare_raw(info);
+  auto& t = impl_->endpoints(info);
   const std::size_t bytes = info.size_of(sample);
   if (!t.writer->write(const_cast<void*>(sample))) {
     throw std::runtime_error("write failed on " + std::string(info.name));
@@ -320,6 +347,11 @@ std::size_t DdsBus::peer_count() const {
 }
 
 const BusStatistics& DdsBus::statistics() const { return impl_->stats; }
+
+std::map<std::string, bool> DdsBus::participants_by_name() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->alive;
+}
 
 std::map<std::string, std::vector<std::string>> DdsBus::discovered_locators() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);

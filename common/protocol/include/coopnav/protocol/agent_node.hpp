@@ -76,6 +76,10 @@ public:
     bus_.publish(message);
   }
   std::uint32_t sender() const { return sender_; }
+  template <class T>
+  void prepare() {
+    bus_.prepare<T>();
+  }
 
 private:
   transport::Bus& bus_;

@@ -12,6 +12,27 @@
 
 namespace coopnav::protocol {
 
+/// Everything one run of a team consumes, whether it comes from the simulator or a dataset reader:
+/// the initial estimates, the sensor data of every step (steps 1..K, each with the odometry u(k-1) of
+/// every robot in the team and the measurements at k in canonical order), when robots leave, and the
+/// ground truth where known.
+struct RunInput {
+  std::vector<estimation::RobotInit> robots;   ///< ascending id
+  std::vector<models::StepData> steps;         ///< steps 1..K
+  std::map<int, long> leave_step;              ///< robot -> first step it is no longer in the team
+  std::map<int, std::vector<Eigen::VectorXd>> truth;  ///< robot -> truth at steps 0..K (may be empty)
+  transport::TeamDescription description;      ///< for the validation layer
+  TeamConfig team;                             ///< members, gate, CI options
+  double dt = 0.0;
+  bool in_team(int robot, long step) const {
+    auto it = leave_step.find(robot);
+    return it == leave_step.end() || step < it->second;
+  }
+};
+
+/// The input of Monte Carlo run `run` of a simulated scenario.
+RunInput simulated_run(const sim::Simulator& sim, std::uint64_t run);
+
 struct RobotTrack {
   int id = 0;
   std::vector<StepEstimate> estimates;  ///< steps 0.. while the robot is in the team
@@ -31,6 +52,8 @@ struct TeamRunResult {
 /// scenario's algorithm_options (`gate: {enabled, probability}`, `ci_weight: optimize|<number>`,
 /// `ci_criterion: trace|determinant`).
 TeamConfig team_config(const sim::Simulator& sim);
+/// Reads those options into `team` (throws std::invalid_argument naming the bad option).
+void apply_algorithm_options(const nlohmann::json& options, TeamConfig& team);
 
 /// Initial estimates of every robot in Monte Carlo run `run`.
 std::vector<estimation::RobotInit> initial_robots(const sim::Simulator& sim, std::uint64_t run);
@@ -41,6 +64,8 @@ transport::TeamDescription team_description(const sim::Simulator& sim);
 /// Runs `algorithm` over the whole scenario for Monte Carlo run `run`. Naive CL has no distributed form
 /// and runs as one object (estimation::NaiveCl); every other algorithm runs as nodes on an in-process Bus.
 /// Throws std::runtime_error naming what a node waits for if a step cannot complete (a protocol bug).
+TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm);
+/// Shorthand: run_team_in_process(simulated_run(sim, run)) with `team` as the team configuration.
 TeamRunResult run_team_in_process(const sim::Simulator& sim, Algorithm algorithm, std::uint64_t run,
                                   const TeamConfig& team);
 

@@ -75,6 +75,13 @@ public:
                   [cb = std::move(callback)](const void* s) { cb(*static_cast<const T*>(s)); });
   }
 
+  /// Creates the writer of a topic ahead of the first publish, so that it is matched by the time the
+  /// first sample goes out (DDS; a no-op in process). Best-effort QoS loses what is written unmatched.
+  template <class T>
+  void prepare() {
+    prepare_raw(topic_info<T>());
+  }
+
   /// Dispatches received samples to the callbacks. Waits up to `timeout` for the first one if none
   /// is pending. Returns the number of samples dispatched.
   virtual std::size_t poll(std::chrono::milliseconds timeout = std::chrono::milliseconds(0)) = 0;
@@ -85,6 +92,7 @@ public:
   virtual const BusStatistics& statistics() const = 0;
 
 protected:
+  virtual void prepare_raw(const TopicInfo&) {}
   virtual void publish_raw(const TopicInfo& topic, const void* sample) = 0;
   virtual void subscribe_raw(const TopicInfo& topic, RawCallback callback) = 0;
 };

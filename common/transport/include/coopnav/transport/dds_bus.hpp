@@ -60,7 +60,20 @@ public:
   /// loopback-only tests read them from the other side of discovery.
   std::map<std::string, std::vector<std::string>> discovered_locators() const;
 
+  /// Every remote participant seen so far, by participant name, and whether it is still alive: false once
+  /// it left (removed) or its lease expired (dropped, e.g. after SIGKILL).
+  std::map<std::string, bool> participants_by_name() const;
+
+  /// Remote readers matched by this participant's writer of `topic`, and remote writers matched by its
+  /// reader (0 when there is no writer / reader yet).
+  struct MatchCounts {
+    int writer_matched = 0;
+    int reader_matched = 0;
+  };
+  MatchCounts matched(std::string_view topic) const;
+
 protected:
+  void prepare_raw(const TopicInfo& topic) override;
   void publish_raw(const TopicInfo& topic, const void* sample) override;
   void subscribe_raw(const TopicInfo& topic, RawCallback callback) override;
 

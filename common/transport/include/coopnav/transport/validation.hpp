@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
+#include <vector>
 #include <optional>
 #include <string>
 #include <utility>
@@ -84,10 +86,20 @@ public:
     };
   }
 
-  /// Subscribes `callback` on `bus` behind this validator.
+  /// Subscribes `callback` on `bus` behind this validator. Several callbacks of one topic share one
+  /// bus subscription, so each sample is checked (and its sequence number recorded) exactly once.
   template <class T>
   void subscribe(Bus& bus, std::function<void(const T&)> callback) {
-    bus.subscribe<T>(guard<T>(std::move(callback)));
+    const auto key = std::make_pair(static_cast<const void*>(&bus), std::string(topic_info<T>().name));
+    auto it = fanout_.find(key);
+    if (it == fanout_.end()) {
+      auto list = std::make_shared<std::vector<std::function<void(const void*)>>>();
+      it = fanout_.emplace(key, list).first;
+      bus.subscribe<T>(guard<T>([list](const T& sample) {
+        for (std::size_t i = 0; i < list->size(); ++i) (*list)[i](&sample);
+      }));
+    }
+    it->second->push_back([cb = std::move(callback)](const void* s) { cb(*static_cast<const T*>(s)); });
   }
 
   const std::map<std::string, std::size_t>& rejections() const { return rejections_; }
@@ -131,6 +143,8 @@ private:
   std::map<std::pair<std::string, std::uint32_t>, std::uint64_t> last_seq_;
   std::map<std::string, std::size_t> rejections_;
   std::size_t accepted_ = 0;
+  std::map<std::pair<const void*, std::string>,
+           std::shared_ptr<std::vector<std::function<void(const void*)>>>> fanout_;
 };
 
 /// Dimension of z for each measurement kind (3 for relative pose, ...); 0 for an invalid kind.

@@ -1,0 +1,196 @@
+// coopnav-agent: one robot. Its own sensor stream (the simulator run from the scenario and seed, keeping
+// only this robot's sensors), one protocol node (common/protocol), the DDS Bus, and its result files.
+// Everything the estimator does happens in the node; this file only wires sensors, bus and files.
+#include <csignal>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <thread>
+
+#include "coopnav/io/results.hpp"
+#include "coopnav/io/scenario.hpp"
+#include "coopnav/process/process.hpp"
+#include "coopnav/protocol/team_runner.hpp"
+
+using namespace coopnav;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+nlohmann::json traffic_json(const transport::BusStatistics& s) {
+  nlohmann::json j;
+  for (const auto& [topic, c] : s.sent) j["sent"][topic] = {{"messages", c.messages}, {"bytes", c.bytes}};
+  for (const auto& [topic, c] : s.received) j["received"][topic] = {{"messages", c.messages}, {"bytes", c.bytes}};
+  j["sent_total"] = {{"messages", s.total_sent().messages}, {"bytes", s.total_sent().bytes}};
+  j["received_total"] = {{"messages", s.total_received().messages}, {"bytes", s.total_received().bytes}};
+  return j;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"coopnav-agent: one robot of a cooperative-localization team"};
+  std::string scenario_file, algorithm_name, out_dir = "runs/agent", log_level = "info";
+  int id = 0;
+  std::uint64_t run = 0;
+  double pace = 0.0, stall_timeout = 60.0, startup_timeout = 30.0, finish_timeout = 10.0;
+  process::DdsCliOptions dds;
+  app.add_option("--scenario", scenario_file, "scenario YAML")->required()->check(CLI::ExistingFile);
+  app.add_option("--id", id, "this robot's id")->required();
+  app.add_option("--algorithm", algorithm_name, "dead_reckoning, centralized, imdcl, imdcl_alt, ci (default: the scenario's, else imdcl)");
+  app.add_option("--run", run, "Monte Carlo run index (selects the noise streams)");
+  app.add_option("--out", out_dir, "run directory (this agent writes RUN/agent_<id>/)");
+  app.add_option("--pace", pace, "0: lockstep as fast as the team allows; f > 0: real time x f");
+  app.add_option("--stall-timeout", stall_timeout, "give up when a step makes no progress for this many seconds");
+  app.add_option("--startup-timeout", startup_timeout, "a peer never discovered within this many seconds is lost");
+  app.add_option("--finish-timeout", finish_timeout, "at the end, wait this long for peers to finish");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
+  process::add_dds_options(app, dds);
+  CLI11_PARSE(app, argc, argv);
+
+  const auto files_dir = io::agent_dir(out_dir, id);
+  process::setup_logging(log_level, files_dir / "agent.log");
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const auto wall_start = Clock::now();
+  try {
+    const sim::Simulator sim(io::load_scenario(scenario_file));
+    const auto& sc = sim.scenario();
+    const auto algorithm = protocol::algorithm_from_string(
+        !algorithm_name.empty() ? algorithm_name : (sc.algorithm.empty() ? "imdcl" : sc.algorithm));
+    const auto ids = sim.robot_ids();
+    if (std::find(ids.begin(), ids.end(), id) == ids.end()) {
+      throw std::invalid_argument("robot " + std::to_string(id) + " is not in scenario " + scenario_file);
+    }
+    const auto team = protocol::team_config(sim);
+    estimation::RobotInit self;
+    for (auto& r : protocol::initial_robots(sim, run)) {
+      if (r.id == id) self = r;
+    }
+    // This robot's own sensors only (bit-identical to its part of the full stream).
+    const auto steps = sim.generate({id, run});
+
+    transport::DdsBus bus(process::dds_config(dds, id, process::agent_participant_name(id)));
+    transport::MessageValidator validator(protocol::team_description(sim));
+    auto node = protocol::make_agent_node(algorithm, team, self, 0, 0.0, bus, validator);
+
+    std::map<std::string, int> watched;
+    for (int peer : ids) {
+      if (peer != id) watched[process::agent_participant_name(peer)] = peer;
+    }
+    if (protocol::needs_fusion_center(algorithm)) watched[process::kFusionCenterName] = 0;
+    process::PeerMonitor monitor(bus, watched, std::chrono::milliseconds(long(startup_timeout * 1000)));
+    std::set<int> peers_done;
+    validator.subscribe<msg::Heartbeat>(bus, [&](const msg::Heartbeat& h) {
+      if (h.done() && h.role() == msg::AGENT) peers_done.insert(static_cast<int>(h.sender()));
+    });
+
+    // Start-up barrier: every peer's endpoints matched before the first sample goes out (best-effort
+    // QoS loses what is written unmatched; reliable QoS would deliver it anyway).
+    bus.prepare<msg::Heartbeat>();
+    const int agent_peers = static_cast<int>(ids.size()) - 1;
+    const bool centralized = protocol::needs_fusion_center(algorithm);
+    auto matched = [&] {
+      const auto hb = bus.matched("coopnav/Heartbeat");
+      if (hb.writer_matched < agent_peers || hb.reader_matched < agent_peers) return false;
+      if (centralized) {
+        return bus.matched("coopnav/Odometry").writer_matched >= 1 &&
+               bus.matched("coopnav/MeasurementSet").writer_matched >= 1 &&
+               bus.matched("coopnav/Estimate").reader_matched >= 1;
+      }
+      return true;
+    };
+    const auto barrier_start = Clock::now();
+    while (!matched() && Clock::now() - barrier_start < std::chrono::duration<double>(startup_timeout) && !g_stop) {
+      bus.poll(std::chrono::milliseconds(10));
+    }
+    if (!matched()) spdlog::warn("agent {}: not every peer matched after {} s; starting anyway", id, startup_timeout);
+    const auto settle = Clock::now();
+    while (Clock::now() - settle < std::chrono::milliseconds(300)) bus.poll(std::chrono::milliseconds(10));
+    spdlog::debug("agent {}: team matched after {:.3f} s", id,
+                  std::chrono::duration<double>(Clock::now() - barrier_start).count());
+
+    const int n = self.motion->state_dim();
+    io::AgentFiles files(out_dir, id, n, true);
+    auto record = [&](const protocol::StepEstimate& e) {
+      files.estimate.write_pose2(e.t, e.x.head<3>());
+      files.state.write(e.t, e.step, e.x, e.P);
+      files.truth->write_pose2(e.t, sim.truth(id, e.step).head<3>());
+    };
+    record(node->estimate());
+    spdlog::info("agent {}: {} on {}, {} steps, profile {}", id, protocol::to_string(algorithm), sc.name,
+                 steps.size(), dds.qos.empty() ? "default" : dds.qos);
+
+    auto check_peers = [&] {
+      for (int lost : monitor.newly_lost()) {
+        if (peers_done.count(lost)) continue;
+        spdlog::warn("agent {}: peer {} lost (liveliness)", id, lost);
+        node->peer_lost(lost);
+      }
+    };
+
+    long completed = 0;
+    auto last_status = Clock::now();
+    for (const auto& step : steps) {
+      if (g_stop) throw std::runtime_error("interrupted");
+      if (!sim.in_team(id, step.step)) {
+        spdlog::info("agent {}: leaves the team at step {}", id, step.step);
+        break;
+      }
+      if (pace > 0) {
+        const auto due = wall_start + std::chrono::duration_cast<Clock::duration>(
+                                          std::chrono::duration<double>(step.t / pace));
+        while (Clock::now() < due && !g_stop) bus.poll(std::chrono::milliseconds(1));
+      }
+      if (step.odometry.empty()) throw std::runtime_error("no odometry at step " + std::to_string(step.step));
+      node->start_step(step.odometry.front(), step.measurements);
+      auto progress = Clock::now();
+      while (!node->step_done()) {
+        if (g_stop) throw std::runtime_error("interrupted");
+        if (bus.poll(std::chrono::milliseconds(5)) > 0) progress = Clock::now();
+        check_peers();
+        if (Clock::now() - progress > std::chrono::duration<double>(stall_timeout)) {
+          throw std::runtime_error("no progress for " + std::to_string(stall_timeout) + " s: " + node->status());
+        }
+      }
+      record(node->estimate());
+      completed = step.step;
+      if (Clock::now() - last_status > std::chrono::seconds(5)) {
+        spdlog::info("agent {}: step {} of {}", id, step.step, steps.size());
+        last_status = Clock::now();
+      }
+    }
+    // Say we are done, then stay until every peer is done too, so our last messages reach them.
+    const long end_step = completed + 1;
+    node->leave(end_step, sim.time(std::min<long>(end_step, sim.num_steps())));
+    const auto finish_start = Clock::now();
+    while (Clock::now() - finish_start < std::chrono::duration<double>(finish_timeout) && !g_stop) {
+      bus.poll(std::chrono::milliseconds(10));
+      check_peers();
+      bool all = true;
+      for (int peer : ids) {
+        if (peer != id && !peers_done.count(peer) && !monitor.lost().count(peer)) all = false;
+      }
+      if (all) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // last acknowledgements
+    nlohmann::json t = traffic_json(bus.statistics());
+    t["robot"] = id;
+    t["algorithm"] = protocol::to_string(algorithm);
+    t["steps_completed"] = completed;
+    t["rejected_messages"] = validator.rejected_total();
+    t["rejections"] = validator.rejections();
+    t["gate_rejections"] = node->gate_rejections();
+    t["lost_peers"] = std::vector<int>(monitor.lost().begin(), monitor.lost().end());
+    t["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
+    io::write_json_atomic(files_dir / "traffic.json", t);
+    spdlog::info("agent {}: finished {} steps in {:.2f} s", id, completed, t["wall_time_s"].get<double>());
+    return 0;
+  } catch (const std::exception& e) {
+    spdlog::error("agent {}: {}", id, e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,70 @@
+// Starts a team of processes on this host: one coopnav-agent per robot, plus coopnav-fusion-center when
+// the algorithm needs it; watches their progress through their state.csv files; forwards Ctrl-C; can
+// SIGKILL a chosen process at a chosen step (fault tests); returns every exit status.
+#pragma once
+
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace coopnav::process {
+
+struct LaunchSpec {
+  std::filesystem::path bin_dir;       ///< where coopnav-agent and coopnav-fusion-center are
+  std::filesystem::path scenario;
+  std::string algorithm;               ///< passed as --algorithm (empty: the scenario's)
+  std::vector<int> robots;             ///< one agent process each
+  bool fusion_center = false;
+  std::filesystem::path out_dir;
+  std::string qos;                     ///< FILE[:PROFILE] (empty: default)
+  int domain = 0;
+  std::uint64_t run = 0;
+  double pace = 0.0;
+  std::string log_level = "info";
+  std::vector<std::string> extra_agent_args;
+  /// Per robot: a command prefix (e.g. {"ip", "netns", "exec", "coopnav_a1"}) for namespace deployment.
+  std::map<int, std::vector<std::string>> prefix;
+  /// Per robot: extra arguments (e.g. --dds-interface 10.77.0.11).
+  std::map<int, std::vector<std::string>> agent_args;
+  std::vector<std::string> center_prefix;
+  std::vector<std::string> center_args;
+  /// SIGKILL robot `kill_robot` once its state.csv holds step `kill_at_step` (fault tests).
+  std::optional<int> kill_robot;
+  long kill_at_step = 0;
+  /// SIGKILL the fusion center once robot `kill_center_after_robot` reached step `kill_at_step`.
+  bool kill_center = false;
+  std::chrono::seconds timeout{600};
+};
+
+struct ProcessOutcome {
+  std::string name;        ///< "agent_3", "fusion_center"
+  int exit_code = -1;      ///< exit status, or -signal if killed by a signal
+  bool killed_by_plan = false;
+  double wall_s = 0.0;
+};
+
+struct LaunchResult {
+  std::vector<ProcessOutcome> processes;
+  double wall_s = 0.0;
+  bool interrupted = false;
+  bool timed_out = false;
+  /// True when every process exited 0, except the ones the plan killed.
+  bool ok() const;
+};
+
+/// Called about every 250 ms with (lowest step reached by a live agent, total steps of the scenario).
+using ProgressCallback = std::function<void(long lowest_step, long total_steps)>;
+
+LaunchResult launch_team(const LaunchSpec& spec, long total_steps, const ProgressCallback& progress = {});
+
+/// Number of complete data lines in a state.csv (header excluded); -1 if absent.
+long state_lines(const std::filesystem::path& state_csv);
+
+/// The directory of the running executable (to find sibling executables).
+std::filesystem::path executable_dir();
+
+}  // namespace coopnav::process

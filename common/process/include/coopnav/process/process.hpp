@@ -1,0 +1,56 @@
+// What every coopnav process shares: DDS options on the command line, logging to console and file,
+// and watching peers' liveliness. Processes stay thin: sensors -> protocol node <-> bus -> files.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "coopnav/transport/dds_bus.hpp"
+
+namespace coopnav::process {
+
+struct DdsCliOptions {
+  std::string qos;                 ///< FILE[:PROFILE]; empty: configs/qos/profiles.xml:default
+  int domain = 0;
+  std::string interface_address;   ///< --dds-interface (namespace profile)
+  std::vector<std::string> peers;  ///< --dds-peers
+};
+
+/// --qos, --domain, --dds-interface, --dds-peers.
+void add_dds_options(CLI::App& app, DdsCliOptions& options);
+
+/// The DdsConfig of a participant named `name` with participant id `participant_id` (-1: automatic).
+transport::DdsConfig dds_config(const DdsCliOptions& options, int participant_id, const std::string& name);
+
+/// Participant names: "coopnav-agent-<id>", "coopnav-fusion-center".
+std::string agent_participant_name(int id);
+inline const char* kFusionCenterName = "coopnav-fusion-center";
+
+/// Logs to stderr and, if `file` is given, to that file (flushed on every line of level info and above).
+void setup_logging(const std::string& level, const std::filesystem::path& file = {});
+
+/// Watches the discovery state of the participants a process depends on. A peer is lost when DDS drops
+/// or removes its participant (lease expired: SIGKILL, cable cut) or when it was never seen within the
+/// start-up timeout.
+class PeerMonitor {
+public:
+  PeerMonitor(const transport::DdsBus& bus, std::map<std::string, int> peers_by_name,
+              std::chrono::milliseconds startup_timeout);
+  /// Peers lost since the last call.
+  std::vector<int> newly_lost();
+  const std::set<int>& lost() const { return lost_; }
+
+private:
+  const transport::DdsBus& bus_;
+  std::map<std::string, int> peers_;
+  std::chrono::steady_clock::time_point start_;
+  std::chrono::milliseconds startup_timeout_;
+  std::set<int> lost_;
+};
+
+}  // namespace coopnav::process

@@ -1,0 +1,181 @@
+#include "coopnav/process/launcher.hpp"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+#include <thread>
+
+extern char** environ;
+
+namespace coopnav::process {
+
+namespace {
+
+volatile std::sig_atomic_t g_interrupt = 0;
+void on_interrupt(int) { g_interrupt = 1; }
+
+struct Child {
+  std::string name;
+  int robot = -1;  // -1: fusion center
+  pid_t pid = -1;
+  bool running = true;
+  ProcessOutcome outcome;
+  std::chrono::steady_clock::time_point start;
+};
+
+pid_t spawn(const std::vector<std::string>& args, const std::filesystem::path& log) {
+  std::filesystem::create_directories(log.parent_path());
+  std::vector<std::string> a = args;
+  std::vector<char*> argv;
+  for (auto& s : a) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+  pid_t pid = -1;
+  const int rc = posix_spawnp(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) throw std::runtime_error("cannot start " + args[0] + ": " + std::strerror(rc));
+  return pid;
+}
+
+}  // namespace
+
+bool LaunchResult::ok() const {
+  if (interrupted || timed_out) return false;
+  for (const auto& p : processes) {
+    if (p.exit_code != 0 && !p.killed_by_plan) return false;
+  }
+  return true;
+}
+
+long state_lines(const std::filesystem::path& state_csv) {
+  std::ifstream f(state_csv);
+  if (!f) return -1;
+  long n = -1;  // header
+  std::string line;
+  while (std::getline(f, line)) {
+    if (!f.eof()) ++n;  // a line without its newline is not complete yet
+  }
+  return n;
+}
+
+std::filesystem::path executable_dir() {
+  return std::filesystem::canonical("/proc/self/exe").parent_path();
+}
+
+LaunchResult launch_team(const LaunchSpec& spec, long total_steps, const ProgressCallback& progress) {
+  LaunchResult result;
+  std::vector<Child> children;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto common_args = [&](std::vector<std::string>& a) {
+    a.insert(a.end(), {"--scenario", spec.scenario.string(), "--out", spec.out_dir.string(), "--run",
+                       std::to_string(spec.run), "--domain", std::to_string(spec.domain), "--log-level",
+                       spec.log_level});
+    if (!spec.qos.empty()) a.insert(a.end(), {"--qos", spec.qos});
+  };
+  g_interrupt = 0;
+  auto old_int = std::signal(SIGINT, on_interrupt);
+  auto old_term = std::signal(SIGTERM, on_interrupt);
+  if (spec.fusion_center) {
+    std::vector<std::string> a = spec.center_prefix;
+    a.push_back((spec.bin_dir / "coopnav-fusion-center").string());
+    common_args(a);
+    a.insert(a.end(), spec.center_args.begin(), spec.center_args.end());
+    Child c;
+    c.name = "fusion_center";
+    c.pid = spawn(a, spec.out_dir / "fusion_center" / "stderr.log");
+    c.start = std::chrono::steady_clock::now();
+    children.push_back(c);
+  }
+  for (int id : spec.robots) {
+    std::vector<std::string> a;
+    if (auto it = spec.prefix.find(id); it != spec.prefix.end()) a = it->second;
+    a.push_back((spec.bin_dir / "coopnav-agent").string());
+    common_args(a);
+    a.insert(a.end(), {"--id", std::to_string(id)});
+    if (!spec.algorithm.empty()) a.insert(a.end(), {"--algorithm", spec.algorithm});
+    if (spec.pace > 0) a.insert(a.end(), {"--pace", std::to_string(spec.pace)});
+    a.insert(a.end(), spec.extra_agent_args.begin(), spec.extra_agent_args.end());
+    if (auto it = spec.agent_args.find(id); it != spec.agent_args.end()) a.insert(a.end(), it->second.begin(), it->second.end());
+    Child c;
+    c.name = "agent_" + std::to_string(id);
+    c.robot = id;
+    c.pid = spawn(a, spec.out_dir / c.name / "stderr.log");
+    c.start = std::chrono::steady_clock::now();
+    children.push_back(c);
+  }
+
+  bool killed_planned = false;
+  auto last_progress = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+  while (true) {
+    bool any = false;
+    for (auto& c : children) {
+      if (!c.running) continue;
+      int status = 0;
+      const pid_t r = waitpid(c.pid, &status, WNOHANG);
+      if (r == c.pid) {
+        c.running = false;
+        c.outcome.name = c.name;
+        c.outcome.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+        c.outcome.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - c.start).count();
+      } else {
+        any = true;
+      }
+    }
+    if (!any) break;
+    if (g_interrupt && !result.interrupted) {
+      result.interrupted = true;
+      for (auto& c : children) {
+        if (c.running) ::kill(c.pid, SIGINT);
+      }
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (now - t0 > spec.timeout && !result.timed_out) {
+      result.timed_out = true;
+      for (auto& c : children) {
+        if (c.running) ::kill(c.pid, SIGKILL);
+      }
+    }
+    if (now - last_progress > std::chrono::milliseconds(250)) {
+      last_progress = now;
+      long lowest = total_steps;
+      for (const auto& c : children) {
+        if (c.robot < 0 || !c.running) continue;
+        const long n = state_lines(spec.out_dir / c.name / "state.csv");
+        lowest = std::min(lowest, std::max(0L, n - 1));
+        if (!killed_planned && n - 1 >= spec.kill_at_step &&
+            ((spec.kill_robot && *spec.kill_robot == c.robot) || spec.kill_center)) {
+          for (auto& victim : children) {
+            const bool hit = spec.kill_center ? victim.robot < 0 : victim.robot == *spec.kill_robot;
+            if (hit && victim.running) {
+              ::kill(victim.pid, SIGKILL);
+              victim.outcome.killed_by_plan = true;
+            }
+          }
+          killed_planned = true;
+        }
+      }
+      if (progress) progress(lowest, total_steps);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::signal(SIGINT, old_int);
+  std::signal(SIGTERM, old_term);
+  for (auto& c : children) {
+    c.outcome.name = c.name;
+    result.processes.push_back(c.outcome);
+  }
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace coopnav::process

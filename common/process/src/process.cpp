@@ -1,0 +1,63 @@
+#include "coopnav/process/process.hpp"
+
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+namespace coopnav::process {
+
+void add_dds_options(CLI::App& app, DdsCliOptions& o) {
+  app.add_option("--qos", o.qos, "DDS QoS profiles FILE[:PROFILE] (default: configs/qos/profiles.xml:default)");
+  app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--dds-interface", o.interface_address,
+                 "the only IPv4 address to use (profile 'namespace': agents in network namespaces)");
+  app.add_option("--dds-peers", o.peers, "unicast discovery peers (IPv4 addresses)")->delimiter(',');
+}
+
+transport::DdsConfig dds_config(const DdsCliOptions& o, int participant_id, const std::string& name) {
+  auto c = transport::parse_qos_argument(o.qos.empty() ? transport::default_profiles_file() : o.qos);
+  c.domain_id = o.domain;
+  c.participant_id = participant_id;
+  c.participant_name = name;
+  c.interface_address = o.interface_address;
+  c.peers = o.peers;
+  return c;
+}
+
+std::string agent_participant_name(int id) { return "coopnav-agent-" + std::to_string(id); }
+
+void setup_logging(const std::string& level, const std::filesystem::path& file) {
+  std::vector<spdlog::sink_ptr> sinks;
+  sinks.push_back(std::make_shared<spdlog::sinks::stderr_color_sink_mt>());
+  if (!file.empty()) {
+    if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
+    sinks.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(file.string(), true));
+  }
+  auto logger = std::make_shared<spdlog::logger>("coopnav", sinks.begin(), sinks.end());
+  logger->set_level(spdlog::level::from_str(level));
+  logger->flush_on(spdlog::level::info);
+  spdlog::set_default_logger(logger);
+}
+
+PeerMonitor::PeerMonitor(const transport::DdsBus& bus, std::map<std::string, int> peers_by_name,
+                         std::chrono::milliseconds startup_timeout)
+    : bus_(bus), peers_(std::move(peers_by_name)), start_(std::chrono::steady_clock::now()),
+      startup_timeout_(startup_timeout) {}
+
+std::vector<int> PeerMonitor::newly_lost() {
+  std::vector<int> out;
+  const auto seen = bus_.participants_by_name();
+  const bool startup_over = std::chrono::steady_clock::now() - start_ > startup_timeout_;
+  for (const auto& [name, id] : peers_) {
+    if (lost_.count(id)) continue;
+    auto it = seen.find(name);
+    const bool gone = it == seen.end() ? startup_over : !it->second;
+    if (gone) {
+      lost_.insert(id);
+      out.push_back(id);
+    }
+  }
+  return out;
+}
+
+}  // namespace coopnav::process

@@ -1,0 +1,84 @@
+// coopnav-fusion-center: the centralized mode (Kia et al. Algorithm 1). Agents send odometry and
+// measurements every step; the center runs the joint EKF and publishes every robot's estimate.
+#include <csignal>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <thread>
+
+#include "coopnav/io/results.hpp"
+#include "coopnav/io/scenario.hpp"
+#include "coopnav/process/process.hpp"
+#include "coopnav/protocol/team_runner.hpp"
+
+using namespace coopnav;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"coopnav-fusion-center: the centralized cooperative-localization filter of a team"};
+  std::string scenario_file, out_dir = "runs/center", log_level = "info";
+  std::uint64_t run = 0;
+  long joint_every = 10;
+  double stall_timeout = 60.0, startup_timeout = 30.0;
+  process::DdsCliOptions dds;
+  app.add_option("--scenario", scenario_file, "scenario YAML")->required()->check(CLI::ExistingFile);
+  app.add_option("--run", run, "Monte Carlo run index (selects the initial estimates)");
+  app.add_option("--out", out_dir, "run directory (the center writes RUN/fusion_center/)");
+  app.add_option("--joint-every", joint_every, "publish the joint estimate every this many steps (0: never)");
+  app.add_option("--stall-timeout", stall_timeout, "give up when no step completes for this many seconds");
+  app.add_option("--startup-timeout", startup_timeout, "an agent never discovered within this many seconds is lost");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
+  process::add_dds_options(app, dds);
+  CLI11_PARSE(app, argc, argv);
+
+  const std::filesystem::path dir = std::filesystem::path(out_dir) / "fusion_center";
+  process::setup_logging(log_level, dir / "fusion_center.log");
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const auto wall_start = Clock::now();
+  try {
+    const sim::Simulator sim(io::load_scenario(scenario_file));
+    const auto team = protocol::team_config(sim);
+    transport::DdsBus bus(process::dds_config(dds, 0, process::kFusionCenterName));
+    transport::MessageValidator validator(protocol::team_description(sim));
+    protocol::FusionCenterNode center(team, protocol::initial_robots(sim, run), 0, 0.0, bus, validator, joint_every);
+    std::map<std::string, int> watched;
+    for (int id : sim.robot_ids()) watched[process::agent_participant_name(id)] = id;
+    process::PeerMonitor monitor(bus, watched, std::chrono::milliseconds(long(startup_timeout * 1000)));
+    spdlog::info("fusion center: {} robots, scenario {}", sim.robot_ids().size(), sim.scenario().name);
+
+    long last_step = center.step();
+    auto progress = Clock::now();
+    while (!center.finished()) {
+      if (g_stop) throw std::runtime_error("interrupted");
+      bus.poll(std::chrono::milliseconds(5));
+      for (int lost : monitor.newly_lost()) center.peer_lost(lost);
+      if (center.step() != last_step) {
+        last_step = center.step();
+        progress = Clock::now();
+      } else if (Clock::now() - progress > std::chrono::duration<double>(stall_timeout)) {
+        throw std::runtime_error("no progress for " + std::to_string(stall_timeout) + " s: " + center.status());
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // last estimates reach the agents
+    const auto& s = bus.statistics();
+    io::write_json_atomic(dir / "traffic.json",
+                          {{"steps_completed", center.step()},
+                           {"sent_total", {{"messages", s.total_sent().messages}, {"bytes", s.total_sent().bytes}}},
+                           {"received_total",
+                            {{"messages", s.total_received().messages}, {"bytes", s.total_received().bytes}}},
+                           {"rejected_messages", validator.rejected_total()},
+                           {"gate_rejections", center.filter().gate_rejections()},
+                           {"wall_time_s", std::chrono::duration<double>(Clock::now() - wall_start).count()}});
+    spdlog::info("fusion center: finished at step {}", center.step());
+    return 0;
+  } catch (const std::exception& e) {
+    spdlog::error("fusion center: {}", e.what());
+    return 1;
+  }
+}

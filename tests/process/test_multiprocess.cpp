@@ -1,0 +1,121 @@
+// Agents as real processes over Fast DDS. Each agent's estimates equal the in-process run of the same
+// scenario and seed (the same protocol nodes on the in-process Bus) to 1e-9 relative at every step, for
+// 3, 8 and 16 agent processes and every distributed algorithm; the same under other QoS profiles chosen
+// by flag only; and a SIGKILLed agent does not stop the team.
+#include "process_test_support.hpp"
+
+using namespace coopnav;
+
+namespace {
+
+struct Case {
+  const char* scenario;
+  const char* algorithm;
+  const char* profile;
+  int offset;
+};
+
+void run_case(const Case& c) {
+  const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) /
+                                    (std::string("mp_") + c.scenario + "_" + c.algorithm + "_" + c.profile);
+  std::filesystem::remove_all(out);
+  const auto spec = test::team_spec(c.scenario, c.algorithm, c.profile, out, test::private_domain(c.offset));
+  const sim::Simulator sim(io::load_scenario(test::scenario_path(c.scenario)));
+  const auto result = process::launch_team(spec, sim.num_steps());
+  ASSERT_TRUE(result.ok()) << test::failure_report(result, out);
+
+  const auto reference = protocol::run_team_in_process(sim, protocol::algorithm_from_string(c.algorithm), 0,
+                                                       protocol::team_config(sim));
+  double worst_x = 0, worst_P = 0;
+  std::size_t rows = 0;
+  for (const auto& [id, track] : reference.robots) {
+    const int n = static_cast<int>(track.estimates.front().x.size());
+    const auto got = test::read_state(out / ("agent_" + std::to_string(id)) / "state.csv", n);
+    ASSERT_EQ(got.size(), track.estimates.size()) << "robot " << id;
+    for (std::size_t k = 0; k < got.size(); ++k) {
+      ASSERT_EQ(got[k].step, track.estimates[k].step);
+      worst_x = std::max(worst_x, test::rel(got[k].x, track.estimates[k].x));
+      worst_P = std::max(worst_P, test::rel(got[k].P, track.estimates[k].P));
+    }
+    rows += got.size();
+  }
+  EXPECT_LE(worst_x, 1e-9);
+  EXPECT_LE(worst_P, 1e-9);
+  std::printf("[figure] %s %s %s: %zu processes, %zu robot-steps equal to in-process (max rel dev x %.1e, P %.1e), "
+              "wall %.2f s\n",
+              c.scenario, c.algorithm, c.profile, result.processes.size(), rows, worst_x, worst_P, result.wall_s);
+}
+
+class MultiProcess : public ::testing::TestWithParam<Case> {};
+
+}  // namespace
+
+TEST_P(MultiProcess, EqualsInProcessEveryStep) { run_case(GetParam()); }
+
+INSTANTIATE_TEST_SUITE_P(
+    Teams, MultiProcess,
+    ::testing::Values(Case{"kia_fig3.yaml", "imdcl", "default", 1}, Case{"kia_fig3.yaml", "imdcl_alt", "default", 2},
+                      Case{"kia_fig3.yaml", "centralized", "default", 3}, Case{"kia_fig7.yaml", "ci", "default", 4},
+                      Case{"random_8robots.yaml", "imdcl", "default", 5},
+                      Case{"random_8robots.yaml", "imdcl_alt", "default", 6},
+                      Case{"random_8robots.yaml", "centralized", "default", 7},
+                      Case{"random_8robots.yaml", "ci", "default", 8},
+                      Case{"random_16robots.yaml", "imdcl", "default", 9},
+                      Case{"random_16robots.yaml", "imdcl_alt", "default", 10},
+                      Case{"random_16robots.yaml", "centralized", "default", 11},
+                      Case{"random_16robots.yaml", "ci", "default", 12},
+                      // QoS profiles, chosen by flag only
+                      Case{"random_8robots.yaml", "imdcl", "udp_loopback", 13},
+                      Case{"random_8robots.yaml", "imdcl", "best_effort", 14},
+                      Case{"random_8robots.yaml", "centralized", "udp_loopback", 15}),
+    [](const auto& info) {
+      std::string s = std::string(info.param.scenario) + "_" + info.param.algorithm + "_" + info.param.profile;
+      for (auto& ch : s) {
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+      }
+      return s;
+    });
+
+TEST(MultiProcessScenario, RandomGraphsHaveSeveralMastersInOneStep) {
+  // Precondition of the equality tests above: several interim masters in the same step.
+  for (const char* name : {"random_8robots.yaml", "random_16robots.yaml"}) {
+    const sim::Simulator sim(io::load_scenario(test::scenario_path(name)));
+    long steps_with_several = 0;
+    for (const auto& step : sim.generate({std::nullopt, 0})) {
+      std::set<int> masters;
+      for (const auto& z : step.measurements) masters.insert(z.observer);
+      if (masters.size() >= 2) ++steps_with_several;
+    }
+    EXPECT_GT(steps_with_several, 20) << name;
+  }
+}
+
+TEST(MultiProcessFaults, SigkilledAgentDoesNotStopTheTeam) {
+  const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) / "mp_kill";
+  std::filesystem::remove_all(out);
+  auto spec = test::team_spec("random_8robots.yaml", "imdcl", "default", out, test::private_domain(20));
+  spec.kill_robot = 5;
+  spec.kill_at_step = 150;
+  spec.timeout = std::chrono::seconds(120);
+  const sim::Simulator sim(io::load_scenario(spec.scenario));
+  const auto result = process::launch_team(spec, sim.num_steps());
+  ASSERT_TRUE(result.ok()) << test::failure_report(result, out);
+  for (const auto& p : result.processes) {
+    if (p.name == "agent_5") {
+      EXPECT_TRUE(p.killed_by_plan);
+      EXPECT_EQ(p.exit_code, -SIGKILL);
+    }
+  }
+  const auto reference = protocol::run_team_in_process(sim, protocol::Algorithm::Imdcl, 0, protocol::team_config(sim));
+  for (const auto& [id, track] : reference.robots) {
+    const auto rows = test::read_state(out / ("agent_" + std::to_string(id)) / "state.csv", 3);  // no torn line
+    if (id == 5) {
+      EXPECT_GE(rows.size(), 151u);
+      EXPECT_LT(rows.size(), track.estimates.size());
+      for (std::size_t k = 0; k < rows.size(); ++k) EXPECT_EQ(rows[k].step, static_cast<long>(k));
+    } else {
+      EXPECT_EQ(rows.size(), track.estimates.size()) << "robot " << id << " did not finish its run";
+    }
+  }
+  std::printf("[figure] SIGKILL of agent 5 at step 150: the other 7 finished all steps, wall %.2f s\n", result.wall_s);
+}
