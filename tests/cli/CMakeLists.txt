@@ -1,0 +1,14 @@
+# Tests of the `coopnav` front end (runs the executable).
+coopnav_add_gtest(NAME test_cli_mc
+  SOURCES test_cli_mc.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS cli TIMEOUT 120)
+add_dependencies(test_cli_mc coopnav)
+target_compile_definitions(test_cli_mc PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>")
+
+coopnav_add_gtest(NAME test_cli_run
+  SOURCES test_cli_run.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS cli dds multiprocess TIMEOUT 200 LOCK dds_heavy)
+add_dependencies(test_cli_run coopnav coopnav-agent coopnav-fusion-center)
+target_compile_definitions(test_cli_run PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>")

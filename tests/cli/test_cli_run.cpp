@@ -1,0 +1,96 @@
+// `coopnav run` end to end: agent processes over DDS, summary.json with metrics, traffic and exit codes;
+// a failing process makes the command fail; a broken scenario is refused before anything starts.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status = -1;
+  std::string output;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(COOPNAV_EXE) + " " + args + " 2>&1";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p)) r.output += buf;
+  const int status = pclose(p);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string scenario(const char* name) { return std::string(COOPNAV_SOURCE_DIR) + "/configs/scenarios/" + name; }
+std::string domain(int offset) { return std::to_string(100 + (static_cast<int>(::getpid()) + 11 * offset) % 120); }
+
+nlohmann::json load(const fs::path& p) {
+  std::ifstream f(p);
+  return nlohmann::json::parse(f);
+}
+
+}  // namespace
+
+TEST(CliRun, RunsAgentProcessesAndWritesTheSummary) {
+  const fs::path out = fs::path(::testing::TempDir()) / "cli_run";
+  fs::remove_all(out);
+  const auto r = run("run " + scenario("random_8robots.yaml") + " --algorithms imdcl,centralized --no-plots --out " +
+                     out.string() + " --domain " + domain(1));
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* alg : {"imdcl", "centralized"}) {
+    const auto s = load(out / alg / "summary.json");
+    EXPECT_EQ(s.at("algorithm"), alg);
+    EXPECT_TRUE(s.at("ok").get<bool>());
+    EXPECT_EQ(s.at("metrics").at("robots").size(), 8u);
+    for (const auto& [name, p] : s.at("processes").items()) EXPECT_EQ(p.at("exit_code"), 0) << name;
+    EXPECT_EQ(s.at("processes").size(), std::string(alg) == "centralized" ? 9u : 8u);
+    EXPECT_GT(s.at("traffic").at("agent_1").at("sent_total").at("messages").get<double>(), 0);
+    // Robot 8 leaves the team at t = 30 s of 60 s.
+    const auto steps8 = s.at("metrics").at("robots").at("8").at("steps").get<long>();
+    const auto steps1 = s.at("metrics").at("robots").at("1").at("steps").get<long>();
+    EXPECT_LT(steps8, steps1);
+  }
+  EXPECT_NE(r.output.find("pos RMSE m"), std::string::npos) << r.output;
+  // Centralized and IMDCL are the same filter: the same RMSE to every digit.
+  const auto a = load(out / "imdcl" / "summary.json").at("metrics").at("robots");
+  const auto b = load(out / "centralized" / "summary.json").at("metrics").at("robots");
+  for (const auto& [id, m] : a.items()) {
+    EXPECT_NEAR(m.at("position_rmse_m").get<double>(), b.at(id).at("position_rmse_m").get<double>(), 1e-12) << id;
+  }
+}
+
+TEST(CliRun, AFailingProcessFailsTheCommand) {
+  const fs::path out = fs::path(::testing::TempDir()) / "cli_run_fail";
+  const auto r = run("run " + scenario("kia_fig3.yaml") + " --algorithm imdcl --no-plots --out " + out.string() +
+                     " --qos " + COOPNAV_SOURCE_DIR + "/configs/qos/profiles.xml:no_such_profile --domain " + domain(2));
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("agent_1 exited with 1"), std::string::npos) << r.output;
+  std::ifstream err(out / "agent_1" / "stderr.log");
+  std::string text((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("no such participant profile"), std::string::npos) << text;
+}
+
+TEST(CliRun, BrokenScenarioIsRefusedUpFront) {
+  const fs::path bad = fs::path(::testing::TempDir()) / "broken.yaml";
+  std::ofstream(bad) << "name: x\nseed: 1\ndt: -0.1\nduration: 10\nrobots: []\n";
+  const auto r = run("run " + bad.string() + " --no-plots");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("broken.yaml"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("dt"), std::string::npos) << r.output;
+}
+
+TEST(CliRun, NaiveHasNoDistributedForm) {
+  const auto r = run("run " + scenario("kia_fig3.yaml") + " --algorithm naive --no-plots --out " +
+                     (fs::path(::testing::TempDir()) / "cli_naive").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("coopnav mc"), std::string::npos) << r.output;
+}

@@ -1,0 +1,222 @@
+// `coopnav run SCENARIO`: one agent process per robot over Fast DDS (+ the fusion center when the algorithm
+// needs it), a progress bar, result files, summary.json, plots and a table. Several algorithms run one
+// after the other on the same scenario and seed, each in RUN/<algorithm>/.
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+
+#include "commands.hpp"
+#include "coopnav/eval_run/run_dir.hpp"
+#include "coopnav/io/results.hpp"
+#include "coopnav/io/scenario.hpp"
+#include "coopnav/process/launcher.hpp"
+#include "coopnav/protocol/agent_node.hpp"
+#include "coopnav/sim/simulator.hpp"
+
+namespace coopnav::cli {
+
+namespace {
+
+struct RunOptions {
+  std::string scenario;
+  std::vector<std::string> algorithms;
+  std::string qos;
+  std::string out;
+  int domain = -1;
+  std::uint64_t run = 0;
+  double pace = 0.0;
+  bool plots = true;
+  int timeout_s = 1800;
+  std::string log_level = "warn";
+};
+
+std::string timestamp() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%d_%H%M%S", std::localtime(&t));
+  return buf;
+}
+
+void progress_bar(const std::string& label, long k, long total) {
+  static auto last = std::chrono::steady_clock::now() - std::chrono::seconds(10);
+  static std::string last_label;
+  static long last_k = -1;
+  const bool tty = ::isatty(2);
+  const auto now = std::chrono::steady_clock::now();
+  if (label == last_label && k == last_k) return;
+  if (!tty && now - last < std::chrono::seconds(5) && k < total) return;
+  last = now;
+  last_label = label;
+  last_k = k;
+  const int width = 40;
+  const int filled = total > 0 ? static_cast<int>(width * k / total) : width;
+  std::fprintf(stderr, "%s%-14s [%s%s] step %ld / %ld%s", tty ? "\r" : "", label.c_str(),
+               std::string(filled, '#').c_str(), std::string(width - filled, ' ').c_str(), k, total,
+               tty ? "" : "\n");
+  std::fflush(stderr);
+}
+
+nlohmann::json read_json(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  if (!f) return nullptr;
+  try {
+    return nlohmann::json::parse(f);
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+}
+
+/// Runs one algorithm; returns its summary (also written to DIR/summary.json).
+nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, const std::filesystem::path& dir) {
+  const auto algorithm = protocol::algorithm_from_string(algorithm_name);
+  if (algorithm == protocol::Algorithm::Naive) {
+    throw std::invalid_argument("naive CL has no distributed form; run it with `coopnav mc`");
+  }
+  const sim::Simulator sim(io::load_scenario(o.scenario));
+  process::LaunchSpec spec;
+  spec.bin_dir = process::executable_dir();
+  spec.scenario = std::filesystem::absolute(o.scenario);
+  spec.algorithm = algorithm_name;
+  spec.robots = sim.robot_ids();
+  spec.fusion_center = protocol::needs_fusion_center(algorithm);
+  spec.out_dir = dir;
+  spec.qos = o.qos;
+  spec.domain = o.domain >= 0 ? o.domain : 100 + static_cast<int>(::getpid() % 100);
+  spec.run = o.run;
+  spec.pace = o.pace;
+  spec.log_level = o.log_level;
+  spec.timeout = std::chrono::seconds(o.timeout_s);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto result = process::launch_team(spec, sim.num_steps(), [&](long k, long total) {
+    progress_bar(algorithm_name, k, total);
+  });
+  progress_bar(algorithm_name, sim.num_steps(), sim.num_steps());
+  if (::isatty(2)) std::fprintf(stderr, "\n");
+
+  nlohmann::json summary;
+  summary["scenario"] = sim.scenario().name;
+  summary["scenario_file"] = spec.scenario.string();
+  summary["algorithm"] = algorithm_name;
+  summary["qos"] = o.qos.empty() ? "default" : o.qos;
+  summary["run"] = o.run;
+  summary["steps"] = sim.num_steps();
+  summary["wall_time_s"] = result.wall_s;
+  summary["ok"] = result.ok();
+  for (const auto& p : result.processes) {
+    summary["processes"][p.name] = {{"exit_code", p.exit_code}, {"wall_time_s", p.wall_s},
+                                    {"killed_by_plan", p.killed_by_plan}};
+  }
+  double msgs = 0, bytes = 0;
+  int agents = 0;
+  for (int id : sim.robot_ids()) {
+    const auto t = read_json(io::agent_dir(dir, id) / "traffic.json");
+    if (t.is_null()) continue;
+    summary["traffic"]["agent_" + std::to_string(id)] = t;
+    msgs += t["sent_total"]["messages"].get<double>();
+    bytes += t["sent_total"]["bytes"].get<double>();
+    ++agents;
+  }
+  if (spec.fusion_center) {
+    const auto t = read_json(dir / "fusion_center" / "traffic.json");
+    if (!t.is_null()) summary["traffic"]["fusion_center"] = t;
+  }
+  if (agents > 0) {
+    summary["traffic_per_agent"] = {{"messages", msgs / agents},
+                                    {"bytes", bytes / agents},
+                                    {"messages_per_step", msgs / agents / sim.num_steps()},
+                                    {"bytes_per_step", bytes / agents / sim.num_steps()}};
+  }
+  io::write_json_atomic(dir / "summary.json", summary);  // before eval adds "metrics" to it
+  try {
+    eval_run::EvalOptions eo;
+    eo.plots = o.plots;
+    summary["metrics"] = eval_run::evaluate_run_dir(dir, eo);
+  } catch (const std::exception& e) {
+    spdlog::error("{}: evaluation failed: {}", algorithm_name, e.what());
+    summary["ok"] = false;
+  }
+  io::write_json_atomic(dir / "summary.json", summary);
+  if (!result.ok()) {
+    for (const auto& p : result.processes) {
+      if (p.exit_code != 0 && !p.killed_by_plan) {
+        spdlog::error("{}: {} exited with {} (see {})", algorithm_name, p.name, p.exit_code,
+                      (dir / p.name / "stderr.log").string());
+      }
+    }
+  }
+  return summary;
+}
+
+void print_comparison(const std::vector<nlohmann::json>& summaries) {
+  // NEES per step inside the chi-square(3) 95 % interval: the single-run consistency figure (the
+  // time-averaged NEES of one run has bounds too tight to mean much, its steps being correlated).
+  std::printf("\n%-13s %5s %11s %14s %8s %13s %11s %12s %8s\n", "algorithm", "robot", "pos RMSE m",
+              "head RMSE deg", "ANEES", "NEES in 95%", "msgs/agent", "bytes/agent", "wall s");
+  std::printf("%s\n", std::string(104, '-').c_str());
+  for (const auto& s : summaries) {
+    if (!s.contains("metrics")) {
+      std::printf("%-13s (failed)\n", s.value("algorithm", "?").c_str());
+      continue;
+    }
+    for (const auto& [id, m] : s["metrics"]["robots"].items()) {
+      double msgs = 0, bytes = 0;
+      const auto key = "agent_" + id;
+      if (s.contains("traffic") && s["traffic"].contains(key)) {
+        msgs = s["traffic"][key]["sent_total"]["messages"].get<double>();
+        bytes = s["traffic"][key]["sent_total"]["bytes"].get<double>();
+      }
+      std::printf("%-13s %5s %11.3f %14.3f %8.2f %12.1f%% %11.0f %12.0f %8.2f\n",
+                  s["algorithm"].get<std::string>().c_str(), id.c_str(), m["position_rmse_m"].get<double>(),
+                  m["heading_rmse_deg"].get<double>(), m["anees"].get<double>(),
+                  100.0 * m["nees_inside_fraction"].get<double>(), msgs, bytes, s["wall_time_s"].get<double>());
+    }
+  }
+  std::printf("\n");
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app) {
+  auto o = std::make_shared<RunOptions>();
+  auto* cmd = app.add_subcommand("run", "run a scenario with one agent process per robot over Fast DDS");
+  cmd->add_option("scenario", o->scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--algorithm,--algorithms", o->algorithms,
+                  "dead_reckoning, centralized, imdcl, imdcl_alt, ci; several run one after the other "
+                  "(default: the scenario's, else imdcl)")
+      ->delimiter(',');
+  cmd->add_option("--qos", o->qos, "DDS QoS profiles FILE[:PROFILE] for every process");
+  cmd->add_option("--out", o->out, "run directory (default runs/run_<scenario>_<time>)");
+  cmd->add_option("--domain", o->domain, "DDS domain id (default: from the process id)");
+  cmd->add_option("--run", o->run, "Monte Carlo run index (noise streams)");
+  cmd->add_option("--pace", o->pace, "0: lockstep as fast as possible; f > 0: real time x f");
+  cmd->add_option("--timeout", o->timeout_s, "kill everything after this many seconds");
+  cmd->add_option("--agent-log-level", o->log_level, "log level of the processes");
+  cmd->add_flag("!--no-plots", o->plots, "skip the plots");
+  cmd->callback([o] {
+    const sim::Simulator sim(io::load_scenario(o->scenario));  // fails early, with the file's error
+    auto algorithms = o->algorithms;
+    if (algorithms.empty()) algorithms = {sim.scenario().algorithm.empty() ? "imdcl" : sim.scenario().algorithm};
+    for (const auto& a : algorithms) (void)protocol::algorithm_from_string(a);
+    const std::filesystem::path out = o->out.empty() ? "runs/run_" + sim.scenario().name + "_" + timestamp() : o->out;
+    std::vector<nlohmann::json> summaries;
+    bool ok = true;
+    for (const auto& a : algorithms) {
+      const auto dir = algorithms.size() == 1 ? out : out / a;
+      auto s = run_one(*o, a, dir);
+      ok = ok && s.value("ok", false);
+      summaries.push_back(std::move(s));
+    }
+    print_comparison(summaries);
+    std::cout << "results in " << out.string() << "\n";
+    if (!ok) exit_status() = 1;
+  });
+}
+
+}  // namespace coopnav::cli
