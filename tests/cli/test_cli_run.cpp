@@ -94,3 +94,32 @@ TEST(CliRun, NaiveHasNoDistributedForm) {
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("coopnav mc"), std::string::npos) << r.output;
 }
+
+TEST(CliRun, NamespaceProfileInSeparateNetworkNamespacesEqualsInProcess) {
+  if (::geteuid() != 0) GTEST_SKIP() << "SKIPPED: needs root to create network namespaces (ip netns)";
+  if (std::system("ip netns add coopnav-probe-ns >/dev/null 2>&1 && ip netns del coopnav-probe-ns") != 0) {
+    GTEST_SKIP() << "SKIPPED: this machine cannot create network namespaces";
+  }
+  const fs::path out = fs::path(::testing::TempDir()) / "cli_run_netns";
+  fs::remove_all(out);
+  const std::string prefix = "cnt" + std::to_string(::getpid() % 10000);
+  // Every agent in its own namespace, UDP on its veth only, unicast peers: the namespace profile.
+  auto r = run("run " + scenario("random_8robots.yaml") + " --algorithm imdcl --no-plots --netns " + prefix +
+               " --out " + (out / "ns").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  // The same scenario and seed over the default profile on this host.
+  r = run("run " + scenario("random_8robots.yaml") + " --algorithm imdcl --no-plots --out " + (out / "host").string() +
+          " --domain " + domain(3));
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (int id = 1; id <= 8; ++id) {
+    const auto f = "agent_" + std::to_string(id) + "/state.csv";
+    std::ifstream a(out / "ns" / f), b(out / "host" / f);
+    const std::string ta((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+    const std::string tb((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
+    EXPECT_FALSE(ta.empty());
+    EXPECT_EQ(ta, tb) << "robot " << id << ": the namespace run differs from the host run";
+  }
+  EXPECT_NE(load(out / "ns" / "summary.json").at("qos").get<std::string>().find(":namespace"), std::string::npos);
+  // Nothing left behind.
+  EXPECT_NE(std::system(("ip netns list | grep -q '^" + prefix + "-'").c_str()), 0);
+}

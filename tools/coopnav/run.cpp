@@ -4,6 +4,9 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <memory>
+
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -33,6 +36,37 @@ struct RunOptions {
   bool plots = true;
   int timeout_s = 1800;
   std::string log_level = "warn";
+  std::string netns;  ///< run every agent in its own network namespace PREFIX-a<id> (root)
+};
+
+std::string netns_script() { return std::string(COOPNAV_SOURCE_DIR) + "/deploy/netns.sh"; }
+
+std::string shell_output(const std::string& cmd) {
+  std::string out;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) throw std::runtime_error("cannot run " + cmd);
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  if (pclose(p) != 0) throw std::runtime_error("failed: " + cmd + "\n" + out);
+  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+  return out;
+}
+
+/// The namespaces of one run: made on construction, deleted on destruction (also after a failure).
+class Namespaces {
+public:
+  Namespaces(std::string prefix, int max_id) : prefix_(std::move(prefix)) {
+    if (::geteuid() != 0) throw std::runtime_error("--netns needs root (ip netns)");
+    shell_output("bash " + netns_script() + " up " + prefix_ + " " + std::to_string(max_id) + " 2>&1");
+  }
+  ~Namespaces() { std::system(("bash " + netns_script() + " down " + prefix_ + " >/dev/null 2>&1").c_str()); }
+  std::string address(int id) const {
+    return shell_output("bash " + netns_script() + " addr " + prefix_ + " " + std::to_string(id));
+  }
+  std::string name(int id) const { return prefix_ + (id == 0 ? "-fc" : "-a" + std::to_string(id)); }
+
+private:
+  std::string prefix_;
 };
 
 std::string timestamp() {
@@ -93,6 +127,20 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
   spec.timeout = std::chrono::seconds(o.timeout_s);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  std::unique_ptr<Namespaces> namespaces;
+  if (!o.netns.empty()) {
+    // A rehearsal of a team on several hosts: UDP on one interface each, unicast peers, no SHM.
+    namespaces = std::make_unique<Namespaces>(o.netns, *std::max_element(spec.robots.begin(), spec.robots.end()));
+    if (spec.qos.empty()) spec.qos = std::string(COOPNAV_SOURCE_DIR) + "/configs/qos/profiles.xml:namespace";
+    std::string peers = namespaces->address(0);
+    for (int id : spec.robots) peers += "," + namespaces->address(id);
+    for (int id : spec.robots) {
+      spec.prefix[id] = {"ip", "netns", "exec", namespaces->name(id)};
+      spec.agent_args[id] = {"--dds-interface", namespaces->address(id), "--dds-peers", peers};
+    }
+    spec.center_prefix = {"ip", "netns", "exec", namespaces->name(0)};
+    spec.center_args = {"--dds-interface", namespaces->address(0), "--dds-peers", peers};
+  }
   const auto result = process::launch_team(spec, sim.num_steps(), [&](long k, long total) {
     progress_bar(algorithm_name, k, total);
   });
@@ -103,7 +151,8 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
   summary["scenario"] = sim.scenario().name;
   summary["scenario_file"] = spec.scenario.string();
   summary["algorithm"] = algorithm_name;
-  summary["qos"] = o.qos.empty() ? "default" : o.qos;
+  summary["qos"] = spec.qos.empty() ? "default" : spec.qos;
+  if (!o.netns.empty()) summary["network_namespaces"] = o.netns;
   summary["run"] = o.run;
   summary["steps"] = sim.num_steps();
   summary["wall_time_s"] = result.wall_s;
@@ -199,6 +248,9 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--timeout", o->timeout_s, "kill everything after this many seconds");
   cmd->add_option("--agent-log-level", o->log_level, "log level of the processes");
   cmd->add_flag("!--no-plots", o->plots, "skip the plots");
+  cmd->add_option("--netns", o->netns,
+                  "run every process in its own network namespace PREFIX-a<id>, joined by a bridge in "
+                  "PREFIX-br (root; profile 'namespace' unless --qos says otherwise); deleted afterwards");
   cmd->callback([o] {
     const sim::Simulator sim(io::load_scenario(o->scenario));  // fails early, with the file's error
     auto algorithms = o->algorithms;
