@@ -1,5 +1,5 @@
-// coopnav-agent: one robot. Its own sensor stream (the simulator run from the scenario and seed, keeping
-// only this robot's sensors), one protocol node (common/protocol), the DDS Bus, and its result files.
+// coopnav-agent: one robot. Its own sensor stream (the simulator run from the scenario and seed, or a
+// dataset reader, keeping only this robot's sensors), one protocol node (common/protocol), the DDS Bus, and its result files.
 // Everything the estimator does happens in the node; this file only wires sensors, bus and files.
 #include <csignal>
 #include <spdlog/spdlog.h>
@@ -8,8 +8,8 @@
 #include <thread>
 
 #include "coopnav/io/results.hpp"
-#include "coopnav/io/scenario.hpp"
 #include "coopnav/process/process.hpp"
+#include "coopnav/process/team_source.hpp"
 #include "coopnav/protocol/team_runner.hpp"
 
 using namespace coopnav;
@@ -33,15 +33,14 @@ nlohmann::json traffic_json(const transport::BusStatistics& s) {
 
 int main(int argc, char** argv) {
   CLI::App app{"coopnav-agent: one robot of a cooperative-localization team"};
-  std::string scenario_file, algorithm_name, out_dir = "runs/agent", log_level = "info";
+  std::string algorithm_name, out_dir = "runs/agent", log_level = "info";
   int id = 0;
-  std::uint64_t run = 0;
+  process::SourceOptions source_options;
   double pace = 0.0, stall_timeout = 60.0, startup_timeout = 30.0, finish_timeout = 10.0;
   process::DdsCliOptions dds;
-  app.add_option("--scenario", scenario_file, "scenario YAML")->required()->check(CLI::ExistingFile);
+  process::add_source_options(app, source_options);
   app.add_option("--id", id, "this robot's id")->required();
   app.add_option("--algorithm", algorithm_name, "dead_reckoning, centralized, imdcl, imdcl_alt, ci (default: the scenario's, else imdcl)");
-  app.add_option("--run", run, "Monte Carlo run index (selects the noise streams)");
   app.add_option("--out", out_dir, "run directory (this agent writes RUN/agent_<id>/)");
   app.add_option("--pace", pace, "0: lockstep as fast as the team allows; f > 0: real time x f");
   app.add_option("--stall-timeout", stall_timeout, "give up when a step makes no progress for this many seconds");
@@ -57,24 +56,24 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   const auto wall_start = Clock::now();
   try {
-    const sim::Simulator sim(io::load_scenario(scenario_file));
-    const auto& sc = sim.scenario();
+    // This robot's own sensors only (bit-identical to its part of the full stream).
+    const auto source = process::load_team_source(source_options, id);
+    const auto& input = source.input;
     const auto algorithm = protocol::algorithm_from_string(
-        !algorithm_name.empty() ? algorithm_name : (sc.algorithm.empty() ? "imdcl" : sc.algorithm));
-    const auto ids = sim.robot_ids();
-    if (std::find(ids.begin(), ids.end(), id) == ids.end()) {
-      throw std::invalid_argument("robot " + std::to_string(id) + " is not in scenario " + scenario_file);
-    }
-    const auto team = protocol::team_config(sim);
+        !algorithm_name.empty() ? algorithm_name
+                                : (source.default_algorithm.empty() ? "imdcl" : source.default_algorithm));
+    const auto ids = source.robot_ids();
+    const auto& team = input.team;
     estimation::RobotInit self;
-    for (auto& r : protocol::initial_robots(sim, run)) {
+    for (const auto& r : input.robots) {
       if (r.id == id) self = r;
     }
-    // This robot's own sensors only (bit-identical to its part of the full stream).
-    const auto steps = sim.generate({id, run});
+    const auto& steps = input.steps;
+    const auto truth_it = input.truth.find(id);
+    const bool has_truth = truth_it != input.truth.end() && !truth_it->second.empty();
 
     transport::DdsBus bus(process::dds_config(dds, id, process::agent_participant_name(id)));
-    transport::MessageValidator validator(protocol::team_description(sim));
+    transport::MessageValidator validator(input.description);
     auto node = protocol::make_agent_node(algorithm, team, self, 0, 0.0, bus, validator);
 
     std::map<std::string, int> watched;
@@ -103,25 +102,26 @@ int main(int argc, char** argv) {
       }
       return true;
     };
+    const bool alone = algorithm == protocol::Algorithm::DeadReckoning;  // needs no one, and no one needs it
     const auto barrier_start = Clock::now();
-    while (!matched() && Clock::now() - barrier_start < std::chrono::duration<double>(startup_timeout) && !g_stop) {
+    while (!alone && !matched() && Clock::now() - barrier_start < std::chrono::duration<double>(startup_timeout) && !g_stop) {
       bus.poll(std::chrono::milliseconds(10));
     }
-    if (!matched()) spdlog::warn("agent {}: not every peer matched after {} s; starting anyway", id, startup_timeout);
+    if (!alone && !matched()) spdlog::warn("agent {}: not every peer matched after {} s; starting anyway", id, startup_timeout);
     const auto settle = Clock::now();
     while (Clock::now() - settle < std::chrono::milliseconds(300)) bus.poll(std::chrono::milliseconds(10));
     spdlog::debug("agent {}: team matched after {:.3f} s", id,
                   std::chrono::duration<double>(Clock::now() - barrier_start).count());
 
     const int n = self.motion->state_dim();
-    io::AgentFiles files(out_dir, id, n, true);
+    io::AgentFiles files(out_dir, id, n, has_truth);
     auto record = [&](const protocol::StepEstimate& e) {
       files.estimate.write_pose2(e.t, e.x.head<3>());
       files.state.write(e.t, e.step, e.x, e.P);
-      files.truth->write_pose2(e.t, sim.truth(id, e.step).head<3>());
+      if (has_truth) files.truth->write_pose2(e.t, truth_it->second.at(static_cast<std::size_t>(e.step)).head<3>());
     };
     record(node->estimate());
-    spdlog::info("agent {}: {} on {}, {} steps, profile {}", id, protocol::to_string(algorithm), sc.name,
+    spdlog::info("agent {}: {} on {}, {} steps, profile {}", id, protocol::to_string(algorithm), source.name,
                  steps.size(), dds.qos.empty() ? "default" : dds.qos);
 
     auto check_peers = [&] {
@@ -136,7 +136,7 @@ int main(int argc, char** argv) {
     auto last_status = Clock::now();
     for (const auto& step : steps) {
       if (g_stop) throw std::runtime_error("interrupted");
-      if (!sim.in_team(id, step.step)) {
+      if (!input.in_team(id, step.step)) {
         spdlog::info("agent {}: leaves the team at step {}", id, step.step);
         break;
       }
@@ -165,9 +165,9 @@ int main(int argc, char** argv) {
     }
     // Say we are done, then stay until every peer is done too, so our last messages reach them.
     const long end_step = completed + 1;
-    node->leave(end_step, sim.time(std::min<long>(end_step, sim.num_steps())));
+    node->leave(end_step, steps.empty() ? 0.0 : steps.back().t);
     const auto finish_start = Clock::now();
-    while (Clock::now() - finish_start < std::chrono::duration<double>(finish_timeout) && !g_stop) {
+    while (!alone && Clock::now() - finish_start < std::chrono::duration<double>(finish_timeout) && !g_stop) {
       bus.poll(std::chrono::milliseconds(10));
       check_peers();
       bool all = true;
@@ -185,6 +185,8 @@ int main(int argc, char** argv) {
     t["rejections"] = validator.rejections();
     t["gate_rejections"] = node->gate_rejections();
     t["lost_peers"] = std::vector<int>(monitor.lost().begin(), monitor.lost().end());
+    t["injected_loss"] = {{"percent", dds.loss_percent}, {"dropped", bus.injected_drops()},
+                          {"passed", bus.injected_passes()}};
     t["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
     io::write_json_atomic(files_dir / "traffic.json", t);
     spdlog::info("agent {}: finished {} steps in {:.2f} s", id, completed, t["wall_time_s"].get<double>());

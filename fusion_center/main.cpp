@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "coopnav/io/results.hpp"
-#include "coopnav/io/scenario.hpp"
+#include "coopnav/process/team_source.hpp"
 #include "coopnav/process/process.hpp"
 #include "coopnav/protocol/team_runner.hpp"
 
@@ -21,13 +21,12 @@ void on_signal(int) { g_stop = 1; }
 
 int main(int argc, char** argv) {
   CLI::App app{"coopnav-fusion-center: the centralized cooperative-localization filter of a team"};
-  std::string scenario_file, out_dir = "runs/center", log_level = "info";
-  std::uint64_t run = 0;
+  std::string out_dir = "runs/center", log_level = "info";
+  process::SourceOptions source_options;
   long joint_every = 10;
   double stall_timeout = 60.0, startup_timeout = 30.0;
   process::DdsCliOptions dds;
-  app.add_option("--scenario", scenario_file, "scenario YAML")->required()->check(CLI::ExistingFile);
-  app.add_option("--run", run, "Monte Carlo run index (selects the initial estimates)");
+  process::add_source_options(app, source_options);
   app.add_option("--out", out_dir, "run directory (the center writes RUN/fusion_center/)");
   app.add_option("--joint-every", joint_every, "publish the joint estimate every this many steps (0: never)");
   app.add_option("--stall-timeout", stall_timeout, "give up when no step completes for this many seconds");
@@ -42,15 +41,15 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   const auto wall_start = Clock::now();
   try {
-    const sim::Simulator sim(io::load_scenario(scenario_file));
-    const auto team = protocol::team_config(sim);
+    const auto source = process::load_team_source(source_options);
+    const auto& team = source.input.team;
     transport::DdsBus bus(process::dds_config(dds, 0, process::kFusionCenterName));
-    transport::MessageValidator validator(protocol::team_description(sim));
-    protocol::FusionCenterNode center(team, protocol::initial_robots(sim, run), 0, 0.0, bus, validator, joint_every);
+    transport::MessageValidator validator(source.input.description);
+    protocol::FusionCenterNode center(team, source.input.robots, 0, 0.0, bus, validator, joint_every);
     std::map<std::string, int> watched;
-    for (int id : sim.robot_ids()) watched[process::agent_participant_name(id)] = id;
+    for (int id : source.robot_ids()) watched[process::agent_participant_name(id)] = id;
     process::PeerMonitor monitor(bus, watched, std::chrono::milliseconds(long(startup_timeout * 1000)));
-    spdlog::info("fusion center: {} robots, scenario {}", sim.robot_ids().size(), sim.scenario().name);
+    spdlog::info("fusion center: {} robots, {}", source.robot_ids().size(), source.name);
 
     long last_step = center.step();
     auto progress = Clock::now();

@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 namespace {
@@ -122,4 +124,42 @@ TEST(CliRun, NamespaceProfileInSeparateNetworkNamespacesEqualsInProcess) {
   EXPECT_NE(load(out / "ns" / "summary.json").at("qos").get<std::string>().find(":namespace"), std::string::npos);
   // Nothing left behind.
   EXPECT_NE(std::system(("ip netns list | grep -q '^" + prefix + "-'").c_str()), 0);
+}
+
+TEST(CliRun, MrclamDatasetOverDdsImdclEqualsCentralized) {
+  const char* env = std::getenv("COOPNAV_DATA_DIR");
+  const fs::path data = fs::path(env ? env : std::string(COOPNAV_SOURCE_DIR) + "/../shared/data") / "mrclam" /
+                        "MRCLAM_Dataset6";
+  if (!fs::exists(data / "Barcodes.dat")) GTEST_SKIP() << "SKIPPED: MRCLAM dataset 6 not found at " << data;
+  const fs::path out = fs::path(::testing::TempDir()) / "cli_run_mrclam";
+  fs::remove_all(out);
+  // Five agent processes, each fed by its own robot's files; 20 s of the real run with landmarks.
+  const auto r = run("run --dataset " + data.string() + " --window 200,20 --algorithms imdcl,centralized,dead_reckoning"
+                     " --no-plots --out " + out.string() + " --domain " + domain(4));
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (int id = 1; id <= 5; ++id) {
+    const auto f = "agent_" + std::to_string(id) + "/state.csv";
+    std::ifstream a(out / "imdcl" / f), b(out / "centralized" / f);
+    std::string la, lb;
+    std::getline(a, la);
+    std::getline(b, lb);
+    double worst = 0;
+    long rows = 0;
+    while (std::getline(a, la) && std::getline(b, lb)) {
+      std::stringstream sa(la), sb(lb);
+      std::string ta, tb;
+      while (std::getline(sa, ta, ',') && std::getline(sb, tb, ',')) {
+        const double x = std::stod(ta), y = std::stod(tb);
+        worst = std::max(worst, std::abs(x - y) / std::max(1.0, std::abs(y)));
+      }
+      ++rows;
+    }
+    EXPECT_EQ(rows, 1001) << id;
+    EXPECT_LE(worst, 1e-9) << "robot " << id;
+  }
+  const auto imdcl = load(out / "imdcl" / "summary.json").at("metrics").at("robots");
+  const auto dr = load(out / "dead_reckoning" / "summary.json").at("metrics").at("robots");
+  for (const auto& [id, m] : imdcl.items()) {
+    EXPECT_LT(m.at("position_rmse_m").get<double>(), dr.at(id).at("position_rmse_m").get<double>()) << id;
+  }
 }

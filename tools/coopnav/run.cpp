@@ -18,6 +18,7 @@
 #include "coopnav/io/results.hpp"
 #include "coopnav/io/scenario.hpp"
 #include "coopnav/process/launcher.hpp"
+#include "coopnav/process/team_source.hpp"
 #include "coopnav/protocol/agent_node.hpp"
 #include "coopnav/sim/simulator.hpp"
 
@@ -26,12 +27,11 @@ namespace coopnav::cli {
 namespace {
 
 struct RunOptions {
-  std::string scenario;
+  process::SourceOptions source;
   std::vector<std::string> algorithms;
   std::string qos;
   std::string out;
   int domain = -1;
-  std::uint64_t run = 0;
   double pace = 0.0;
   bool plots = true;
   int timeout_s = 1800;
@@ -111,17 +111,16 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
   if (algorithm == protocol::Algorithm::Naive) {
     throw std::invalid_argument("naive CL has no distributed form; run it with `coopnav mc`");
   }
-  const sim::Simulator sim(io::load_scenario(o.scenario));
+  const auto source = process::load_team_source(o.source);
   process::LaunchSpec spec;
   spec.bin_dir = process::executable_dir();
-  spec.scenario = std::filesystem::absolute(o.scenario);
+  spec.source_args = process::source_arguments(o.source);
   spec.algorithm = algorithm_name;
-  spec.robots = sim.robot_ids();
+  spec.robots = source.robot_ids();
   spec.fusion_center = protocol::needs_fusion_center(algorithm);
   spec.out_dir = dir;
   spec.qos = o.qos;
   spec.domain = o.domain >= 0 ? o.domain : 100 + static_cast<int>(::getpid() % 100);
-  spec.run = o.run;
   spec.pace = o.pace;
   spec.log_level = o.log_level;
   spec.timeout = std::chrono::seconds(o.timeout_s);
@@ -141,20 +140,21 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
     spec.center_prefix = {"ip", "netns", "exec", namespaces->name(0)};
     spec.center_args = {"--dds-interface", namespaces->address(0), "--dds-peers", peers};
   }
-  const auto result = process::launch_team(spec, sim.num_steps(), [&](long k, long total) {
+  const long steps = source.num_steps();
+  const auto result = process::launch_team(spec, steps, [&](long k, long total) {
     progress_bar(algorithm_name, k, total);
   });
-  progress_bar(algorithm_name, sim.num_steps(), sim.num_steps());
+  progress_bar(algorithm_name, steps, steps);
   if (::isatty(2)) std::fprintf(stderr, "\n");
 
   nlohmann::json summary;
-  summary["scenario"] = sim.scenario().name;
-  summary["scenario_file"] = spec.scenario.string();
+  summary["scenario"] = source.name;
+  summary["source"] = spec.source_args;
   summary["algorithm"] = algorithm_name;
   summary["qos"] = spec.qos.empty() ? "default" : spec.qos;
   if (!o.netns.empty()) summary["network_namespaces"] = o.netns;
-  summary["run"] = o.run;
-  summary["steps"] = sim.num_steps();
+  summary["run"] = o.source.run;
+  summary["steps"] = steps;
   summary["wall_time_s"] = result.wall_s;
   summary["ok"] = result.ok();
   for (const auto& p : result.processes) {
@@ -163,7 +163,7 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
   }
   double msgs = 0, bytes = 0;
   int agents = 0;
-  for (int id : sim.robot_ids()) {
+  for (int id : source.robot_ids()) {
     const auto t = read_json(io::agent_dir(dir, id) / "traffic.json");
     if (t.is_null()) continue;
     summary["traffic"]["agent_" + std::to_string(id)] = t;
@@ -178,8 +178,8 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
   if (agents > 0) {
     summary["traffic_per_agent"] = {{"messages", msgs / agents},
                                     {"bytes", bytes / agents},
-                                    {"messages_per_step", msgs / agents / sim.num_steps()},
-                                    {"bytes_per_step", bytes / agents / sim.num_steps()}};
+                                    {"messages_per_step", msgs / agents / steps},
+                                    {"bytes_per_step", bytes / agents / steps}};
   }
   io::write_json_atomic(dir / "summary.json", summary);  // before eval adds "metrics" to it
   try {
@@ -235,7 +235,12 @@ void print_comparison(const std::vector<nlohmann::json>& summaries) {
 void add_run_command(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   auto* cmd = app.add_subcommand("run", "run a scenario with one agent process per robot over Fast DDS");
-  cmd->add_option("scenario", o->scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
+  cmd->add_option("scenario", o->source.scenario, "scenario YAML (or give --dataset DIR)")->check(CLI::ExistingFile);
+  cmd->add_option("--dataset", o->source.dataset, "replay a dataset directory (UTIAS MRCLAM format) instead")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--dataset-config", o->source.dataset_config, "replay/noise config (default configs/mrclam/dataset6.yaml)");
+  cmd->add_option("--window", o->source.window, "START,DURATION of the dataset to replay (s)")->delimiter(',')->expected(2);
+  cmd->add_flag("--no-landmarks", o->source.no_landmarks, "dataset: robot-to-robot measurements only");
   cmd->add_option("--algorithm,--algorithms", o->algorithms,
                   "dead_reckoning, centralized, imdcl, imdcl_alt, ci; several run one after the other "
                   "(default: the scenario's, else imdcl)")
@@ -243,7 +248,7 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--qos", o->qos, "DDS QoS profiles FILE[:PROFILE] for every process");
   cmd->add_option("--out", o->out, "run directory (default runs/run_<scenario>_<time>)");
   cmd->add_option("--domain", o->domain, "DDS domain id (default: from the process id)");
-  cmd->add_option("--run", o->run, "Monte Carlo run index (noise streams)");
+  cmd->add_option("--run", o->source.run, "Monte Carlo run index (noise streams)");
   cmd->add_option("--pace", o->pace, "0: lockstep as fast as possible; f > 0: real time x f");
   cmd->add_option("--timeout", o->timeout_s, "kill everything after this many seconds");
   cmd->add_option("--agent-log-level", o->log_level, "log level of the processes");
@@ -252,11 +257,11 @@ void add_run_command(CLI::App& app) {
                   "run every process in its own network namespace PREFIX-a<id>, joined by a bridge in "
                   "PREFIX-br (root; profile 'namespace' unless --qos says otherwise); deleted afterwards");
   cmd->callback([o] {
-    const sim::Simulator sim(io::load_scenario(o->scenario));  // fails early, with the file's error
+    const auto source = process::load_team_source(o->source);  // fails early, with the file's error
     auto algorithms = o->algorithms;
-    if (algorithms.empty()) algorithms = {sim.scenario().algorithm.empty() ? "imdcl" : sim.scenario().algorithm};
+    if (algorithms.empty()) algorithms = {source.default_algorithm.empty() ? "imdcl" : source.default_algorithm};
     for (const auto& a : algorithms) (void)protocol::algorithm_from_string(a);
-    const std::filesystem::path out = o->out.empty() ? "runs/run_" + sim.scenario().name + "_" + timestamp() : o->out;
+    const std::filesystem::path out = o->out.empty() ? "runs/run_" + source.name + "_" + timestamp() : o->out;
     std::vector<nlohmann::json> summaries;
     bool ok = true;
     for (const auto& a : algorithms) {

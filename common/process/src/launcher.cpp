@@ -77,8 +77,12 @@ LaunchResult launch_team(const LaunchSpec& spec, long total_steps, const Progres
   std::vector<Child> children;
   const auto t0 = std::chrono::steady_clock::now();
   auto common_args = [&](std::vector<std::string>& a) {
-    a.insert(a.end(), {"--scenario", spec.scenario.string(), "--out", spec.out_dir.string(), "--run",
-                       std::to_string(spec.run), "--domain", std::to_string(spec.domain), "--log-level",
+    if (spec.source_args.empty()) {
+      a.insert(a.end(), {"--scenario", spec.scenario.string(), "--run", std::to_string(spec.run)});
+    } else {
+      a.insert(a.end(), spec.source_args.begin(), spec.source_args.end());
+    }
+    a.insert(a.end(), {"--out", spec.out_dir.string(), "--domain", std::to_string(spec.domain), "--log-level",
                        spec.log_level});
     if (!spec.qos.empty()) a.insert(a.end(), {"--qos", spec.qos});
   };

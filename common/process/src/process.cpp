@@ -12,6 +12,10 @@ void add_dds_options(CLI::App& app, DdsCliOptions& o) {
   app.add_option("--dds-interface", o.interface_address,
                  "the only IPv4 address to use (profile 'namespace': agents in network namespaces)");
   app.add_option("--dds-peers", o.peers, "unicast discovery peers (IPv4 addresses)")->delimiter(',');
+  app.add_option("--dds-loss", o.loss_percent,
+                 "drop this % of outgoing RTPS messages (Fast DDS test transport, deterministic; UDP profiles)")
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--dds-loss-seed", o.loss_seed, "seed of the drop sequence (default: the participant id)");
 }
 
 transport::DdsConfig dds_config(const DdsCliOptions& o, int participant_id, const std::string& name) {
@@ -21,6 +25,8 @@ transport::DdsConfig dds_config(const DdsCliOptions& o, int participant_id, cons
   c.participant_name = name;
   c.interface_address = o.interface_address;
   c.peers = o.peers;
+  c.loss_percent = o.loss_percent;
+  c.loss_seed = o.loss_seed != 0 ? o.loss_seed : static_cast<std::uint64_t>(participant_id + 1000);
   return c;
 }
 

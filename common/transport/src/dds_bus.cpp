@@ -13,6 +13,9 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/transport/TransportDescriptorInterface.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/test_UDPv4TransportDescriptor.h>
+
+#include <atomic>
 #include <fastrtps/utils/IPLocator.h>
 
 #include <spdlog/spdlog.h>
@@ -109,6 +112,45 @@ void apply_address_overrides(const DdsConfig& config, dds::DomainParticipantQos&
   }
 }
 
+/// Shared by the filter (transport threads) and the bus: a deterministic drop decision per message.
+struct LossInjector {
+  std::uint64_t state;
+  std::uint32_t threshold;  // drop when (next() >> 32) < threshold
+  std::atomic<std::uint64_t> drops{0}, passes{0};
+  std::mutex m;
+  LossInjector(std::uint64_t seed, double percent)
+      : state(seed * 0x9E3779B97F4A7C15ull + 1),
+        threshold(static_cast<std::uint32_t>(percent / 100.0 * 4294967295.0)) {}
+  bool drop() {
+    std::uint64_t z;
+    {
+      std::lock_guard<std::mutex> lock(m);
+      z = (state += 0x9E3779B97F4A7C15ull);  // splitmix64
+    }
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    const bool d = (z >> 32) < threshold;
+    (d ? drops : passes)++;
+    return d;
+  }
+};
+
+void install_loss(const std::shared_ptr<LossInjector>& loss, dds::DomainParticipantQos& qos) {
+  for (auto& t : qos.transport().user_transports) {
+    auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t);
+    if (!udp) continue;
+    auto test = std::make_shared<eprosima::fastdds::rtps::test_UDPv4TransportDescriptor>();
+    test->interfaceWhiteList = udp->interfaceWhiteList;
+    test->maxInitialPeersRange = udp->maxInitialPeersRange;
+    test->sendBufferSize = udp->sendBufferSize;
+    test->receiveBufferSize = udp->receiveBufferSize;
+    test->TTL = udp->TTL;
+    test->messages_filter_ = [loss](rtps::CDRMessage_t&) { return loss->drop(); };
+    t = test;
+  }
+}
+
 }  // namespace
 
 struct DdsBus::Impl : public dds::DomainParticipantListener {
@@ -145,6 +187,7 @@ struct DdsBus::Impl : public dds::DomainParticipantListener {
   std::map<std::string, std::string> names;               // guid -> participant name
   std::map<std::string, bool> alive;                      // participant name -> alive
   BusStatistics stats;
+  std::shared_ptr<LossInjector> loss;
 
   ~Impl() override {
     if (participant) {
@@ -243,6 +286,10 @@ DdsBus::DdsBus(const DdsConfig& config) : impl_(std::make_unique<Impl>()) {
   }
   if (!config.interface_address.empty() || !config.peers.empty()) {
     apply_address_overrides(config, qos);
+  }
+  if (config.loss_percent > 0) {
+    impl_->loss = std::make_shared<LossInjector>(config.loss_seed, config.loss_percent);
+    install_loss(impl_->loss, qos);
   }
   if (config.participant_id >= 0) qos.wire_protocol().participant_id = config.participant_id;
   qos.name(config.participant_name);
@@ -347,6 +394,9 @@ std::size_t DdsBus::peer_count() const {
 }
 
 const BusStatistics& DdsBus::statistics() const { return impl_->stats; }
+
+std::uint64_t DdsBus::injected_drops() const { return impl_->loss ? impl_->loss->drops.load() : 0; }
+std::uint64_t DdsBus::injected_passes() const { return impl_->loss ? impl_->loss->passes.load() : 0; }
 
 std::map<std::string, bool> DdsBus::participants_by_name() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);

@@ -15,7 +15,8 @@ namespace coopnav::process {
 
 struct LaunchSpec {
   std::filesystem::path bin_dir;       ///< where coopnav-agent and coopnav-fusion-center are
-  std::filesystem::path scenario;
+  std::filesystem::path scenario;      ///< --scenario for every process (or use source_args)
+  std::vector<std::string> source_args; ///< replaces --scenario when not empty (e.g. --dataset DIR ...)
   std::string algorithm;               ///< passed as --algorithm (empty: the scenario's)
   std::vector<int> robots;             ///< one agent process each
   bool fusion_center = false;

@@ -19,6 +19,8 @@ struct DdsCliOptions {
   int domain = 0;
   std::string interface_address;   ///< --dds-interface (namespace profile)
   std::vector<std::string> peers;  ///< --dds-peers
+  double loss_percent = 0.0;       ///< --dds-loss (Fast DDS test transport, deterministic)
+  std::uint64_t loss_seed = 0;     ///< --dds-loss-seed (default: the participant id)
 };
 
 /// --qos, --domain, --dds-interface, --dds-peers.

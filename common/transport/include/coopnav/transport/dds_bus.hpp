@@ -8,6 +8,7 @@
 #pragma once
 
 #include <map>
+#include <cstdint>
 #include <memory>
 #include <vector>
 #include <optional>
@@ -30,6 +31,12 @@ struct DdsConfig {
   std::string interface_address;
   /// Unicast discovery peers (IPv4 addresses); when set, they replace the profile's initial peers.
   std::vector<std::string> peers;
+  /// Fault injection (Fast DDS' test_UDPv4 transport replaces every UDPv4 transport of the profile):
+  /// drop this percentage of all outgoing RTPS messages (data, heartbeats, acknacks, discovery),
+  /// chosen by a deterministic pseudo-random sequence seeded with `loss_seed`. 0: off. UDP only, so use
+  /// a UDP-only profile (udp_loopback, best_effort_udp, namespace).
+  double loss_percent = 0.0;
+  std::uint64_t loss_seed = 1;
   /// Extra transport added in code (e.g. Fast DDS' test_UDPv4 transport for fault injection);
   /// type-erased std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface>.
   std::shared_ptr<void> extra_transport;
@@ -63,6 +70,10 @@ public:
   /// Every remote participant seen so far, by participant name, and whether it is still alive: false once
   /// it left (removed) or its lease expired (dropped, e.g. after SIGKILL).
   std::map<std::string, bool> participants_by_name() const;
+
+  /// RTPS messages dropped by the loss injection so far, and messages it let through.
+  std::uint64_t injected_drops() const;
+  std::uint64_t injected_passes() const;
 
   /// Remote readers matched by this participant's writer of `topic`, and remote writers matched by its
   /// reader (0 when there is no writer / reader yet).

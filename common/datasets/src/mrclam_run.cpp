@@ -1,0 +1,234 @@
+#include "coopnav/datasets/mrclam_run.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+
+#include "coopnav/models/angles.hpp"
+#include "coopnav/models/unicycle.hpp"
+
+namespace coopnav::datasets {
+
+using models::MeasurementKind;
+
+double OdometryNoise::v_sigma(double v) const { return std::hypot(v_abs, v_fraction * std::abs(v)); }
+double OdometryNoise::omega_sigma(double omega) const {
+  return std::hypot(omega_abs, omega_fraction * std::abs(omega));
+}
+
+Eigen::Vector3d interpolate_pose(const std::vector<PoseRecord>& gt, double t) {
+  if (gt.empty()) throw std::invalid_argument("interpolate_pose: no ground truth");
+  auto pose = [](const PoseRecord& p) { return Eigen::Vector3d(p.x, p.y, models::wrap_angle(p.theta)); };
+  if (t <= gt.front().t) return pose(gt.front());
+  if (t >= gt.back().t) return pose(gt.back());
+  // First sample with time > t; its predecessor has time <= t.
+  auto hi = std::upper_bound(gt.begin(), gt.end(), t, [](double v, const PoseRecord& p) { return v < p.t; });
+  auto lo = hi - 1;
+  const double span = hi->t - lo->t;
+  const double a = span > 0.0 ? (t - lo->t) / span : 0.0;
+  Eigen::Vector3d out;
+  out.x() = lo->x + a * (hi->x - lo->x);
+  out.y() = lo->y + a * (hi->y - lo->y);
+  out.z() = models::wrap_angle(lo->theta + a * models::angle_diff(hi->theta, lo->theta));
+  return out;
+}
+
+namespace {
+
+std::vector<int> run_robots(const Dataset& d, const MrclamOptions& o) {
+  if (o.robots.empty()) return d.robot_ids();
+  std::vector<int> ids = o.robots;
+  std::sort(ids.begin(), ids.end());
+  if (std::adjacent_find(ids.begin(), ids.end()) != ids.end()) {
+    throw std::invalid_argument("mrclam options: a robot is listed twice in 'robots'");
+  }
+  for (int id : ids) {
+    if (!d.is_robot(id)) throw std::invalid_argument("mrclam options: robot " + std::to_string(id) + " is not in the dataset");
+  }
+  return ids;
+}
+
+}  // namespace
+
+MrclamWindow mrclam_window(const Dataset& d, const MrclamOptions& o) {
+  if (!(o.dt > 0.0) || !std::isfinite(o.dt)) throw std::invalid_argument("mrclam options: dt must be > 0");
+  const auto ids = run_robots(d, o);
+  if (ids.empty()) throw std::invalid_argument("mrclam options: no robots");
+  const double origin = d.time_origin();
+  double first = -std::numeric_limits<double>::infinity(), last = std::numeric_limits<double>::infinity();
+  for (int id : ids) {
+    const auto& r = d.robots.at(id);
+    first = std::max({first, r.odometry.front().t - origin, r.groundtruth.front().t - origin});
+    last = std::min({last, r.odometry.back().t - origin, r.groundtruth.back().t - origin});
+  }
+  MrclamWindow w;
+  w.dt = o.dt;
+  w.start = o.start.value_or(first);
+  const double duration = o.duration.value_or(last - w.start);
+  if (!std::isfinite(w.start) || !std::isfinite(duration) || duration < o.dt) {
+    throw std::invalid_argument("mrclam options: the window [" + std::to_string(w.start) + ", " +
+                                std::to_string(w.start + duration) + "] s holds no step of dt = " +
+                                std::to_string(o.dt) + " s");
+  }
+  const double data_end = d.time_end() - origin;
+  if (w.start < 0.0 || w.start + duration > data_end + o.dt) {
+    throw std::invalid_argument("mrclam options: the window [" + std::to_string(w.start) + ", " +
+                                std::to_string(w.start + duration) + "] s is outside the data [0, " +
+                                std::to_string(data_end) + "] s");
+  }
+  w.steps = static_cast<long>(std::floor(duration / o.dt + 1e-9));
+  return w;
+}
+
+long mrclam_step_of(const MrclamWindow& w, double t) {
+  return static_cast<long>(std::ceil((t - w.start) / w.dt - 1e-9));
+}
+
+protocol::RunInput mrclam_run_input(const Dataset& d, const MrclamOptions& o, MrclamReplayStats* stats_out) {
+  const auto ids = run_robots(d, o);
+  const MrclamWindow w = mrclam_window(d, o);
+  const double origin = d.time_origin();
+  const long K = w.steps;
+  MrclamReplayStats st;
+  st.start = w.start;
+  st.end = w.time_of(K);
+  st.time_origin = origin;
+  st.steps = K;
+  const std::set<int> in_run(ids.begin(), ids.end());
+
+  protocol::RunInput in;
+  in.dt = o.dt;
+  in.steps.resize(static_cast<std::size_t>(K));
+  for (long k = 1; k <= K; ++k) {
+    auto& s = in.steps[static_cast<std::size_t>(k - 1)];
+    s.step = k;
+    s.t = static_cast<double>(k) * o.dt;
+  }
+
+  const auto motion = std::make_shared<models::Unicycle>(
+      models::UnicycleNoise{o.noise.odometry.v_fraction, o.noise.odometry.v_abs, o.noise.odometry.omega_abs});
+  for (int id : ids) {
+    const auto& r = d.robots.at(id);
+    st.ignored_barcodes += r.ignored_measurements;
+
+    // Truth at steps 0..K, and the initial estimate.
+    auto& truth = in.truth[id];
+    truth.reserve(static_cast<std::size_t>(K + 1));
+    for (long k = 0; k <= K; ++k) truth.push_back(interpolate_pose(r.groundtruth, origin + w.time_of(k)));
+    double gap = 0.0;
+    for (std::size_t j = 1; j < r.groundtruth.size(); ++j) {
+      const double a = r.groundtruth[j - 1].t - origin, b = r.groundtruth[j].t - origin;
+      if (b >= w.start && a <= st.end) gap = std::max(gap, b - a);
+    }
+    st.max_truth_gap[id] = gap;
+    estimation::RobotInit init;
+    init.id = id;
+    init.motion = motion;
+    init.x0 = truth.front();
+    init.P0 = o.initial_sigma.cwiseAbs2().asDiagonal();
+    in.robots.push_back(init);
+
+    // Odometry: time average of the zero-order-held (v, omega) over [t_k, t_{k+1}].
+    const auto& od = r.odometry;
+    std::size_t j = 0;  // number of samples with time <= current time
+    double cur = w.time_of(0);
+    while (j < od.size() && od[j].t - origin <= cur) ++j;
+    Eigen::Vector2d held = j == 0 ? Eigen::Vector2d::Zero() : Eigen::Vector2d(od[j - 1].v, od[j - 1].omega);
+    for (long k = 0; k < K; ++k) {
+      const double a = w.time_of(k), b = w.time_of(k + 1);
+      Eigen::Vector2d integral = Eigen::Vector2d::Zero();
+      cur = a;
+      while (j < od.size() && od[j].t - origin < b) {
+        const double tj = od[j].t - origin;
+        integral += held * (tj - cur);
+        cur = tj;
+        held = {od[j].v, od[j].omega};
+        ++j;
+      }
+      integral += held * (b - cur);
+      models::OdometrySample u;
+      u.robot = id;
+      u.step = k + 1;
+      u.t = static_cast<double>(k + 1) * o.dt;
+      u.u = integral / (b - a);
+      const double sv = o.noise.odometry.v_sigma(u.u(0)), sw = o.noise.odometry.omega_sigma(u.u(1));
+      u.Q = Eigen::Vector2d(sv * sv, sw * sw).asDiagonal();
+      in.steps[static_cast<std::size_t>(k)].odometry.push_back(std::move(u));
+    }
+
+    // Measurements.
+    const Eigen::Matrix2d R = Eigen::Vector2d(o.noise.range_sigma * o.noise.range_sigma,
+                                              o.noise.bearing_sigma * o.noise.bearing_sigma).asDiagonal();
+    for (const auto& m : r.measurements) {
+      const long k = mrclam_step_of(w, m.t - origin);
+      if (k < 1 || k > K) {
+        ++st.outside_window;
+        continue;
+      }
+      models::MeasurementSample z;
+      z.step = k;
+      z.t = static_cast<double>(k) * o.dt;
+      z.observer = id;
+      z.target = m.subject;
+      z.z = Eigen::Vector2d(m.range, models::wrap_angle(m.bearing));
+      z.R = R;
+      if (d.is_landmark(m.subject)) {
+        if (!o.with_landmarks) {
+          ++st.landmarks_disabled;
+          continue;
+        }
+        const auto& l = d.landmarks.at(m.subject);
+        z.kind = MeasurementKind::KnownLandmark;
+        z.landmark_position = l.position;
+        z.landmark_covariance = l.sigma.cwiseAbs2().asDiagonal();
+      } else if (in_run.count(m.subject) && m.subject != id) {
+        if (!o.robot_to_robot) {
+          ++st.robots_disabled;
+          continue;
+        }
+        z.kind = MeasurementKind::RangeBearing;
+      } else {
+        ++st.unknown_target;
+        continue;
+      }
+      in.steps[static_cast<std::size_t>(k - 1)].measurements.push_back(std::move(z));
+    }
+  }
+
+  // Canonical order within each step; the earliest of equal (observer, kind, target) is kept. Within one robot
+  // the readings were appended in file (= time) order, and stable_sort keeps that order among equal keys.
+  for (auto& s : in.steps) {
+    auto& ms = s.measurements;
+    std::stable_sort(ms.begin(), ms.end(), models::canonical_less);
+    auto same = [](const models::MeasurementSample& a, const models::MeasurementSample& b) {
+      return a.observer == b.observer && a.kind == b.kind && a.target == b.target;
+    };
+    const auto end = std::unique(ms.begin(), ms.end(), same);
+    st.duplicates += static_cast<long>(ms.end() - end);
+    ms.erase(end, ms.end());
+    for (const auto& z : ms) {
+      if (z.kind == MeasurementKind::KnownLandmark) ++st.landmark_measurements;
+      else ++st.robot_measurements;
+    }
+  }
+
+  for (int id : ids) {
+    in.team.members.push_back({id, 3});
+    in.description.state_dims[static_cast<std::uint32_t>(id)] = 3;
+    in.description.input_dims[static_cast<std::uint32_t>(id)] = 2;
+  }
+  if (o.with_landmarks) {
+    for (const auto& [s, _] : d.landmarks) in.description.landmarks[static_cast<std::uint32_t>(s)] = true;
+  }
+  in.team.gate = o.gate;
+  in.team.ci = o.ci;
+  in.team.ci.gate = o.gate;
+  if (stats_out) *stats_out = st;
+  return in;
+}
+
+}  // namespace coopnav::datasets

@@ -1,0 +1,79 @@
+# MRCLAM replay configuration: noise estimated from the ground truth by coopnav-mrclam-noise
+# (method: common/datasets/include/coopnav/datasets/mrclam_noise.hpp; schema: mrclam_config.hpp).
+dataset: MRCLAM_Dataset6
+provenance:
+  command: "coopnav-mrclam-noise --data ../shared/data/mrclam/MRCLAM_Dataset6 --out configs/mrclam/dataset6.yaml"
+  date: "2026-12-13T17:36:29Z"
+  window: {start: 0, end: 900}   # s from the time origin 1248444175.103 (Unix s)
+  method: >-
+    odometry: time-averaged readings minus differentiated ground truth over windows of W = 1 s, robust sigma (1.4826 MAD) fitted as sqrt(abs^2 + (fraction |u|)^2) over bins of |u|,
+    scaled to the white per-step sigma at dt = 0.02 s by sqrt(W/dt);
+    range/bearing: residuals against ground truth (landmarks and robots), standard deviation of the inliers
+    (within 5 robust sigma of the median).
+noise:
+  odometry:
+    v_abs: 0.0506789            # m/s
+    v_fraction: 0.306229
+    omega_abs_deg: 11.0135    # deg/s
+    omega_fraction: 0.974145
+  range: 0.156707               # m
+  bearing_deg: 0.628106
+replay:
+  dt: 0.02
+  with_landmarks: true
+  robot_to_robot: true
+  initial_sigma: {x: 0.02, y: 0.02, heading_deg: 1.0}
+  gate: {enabled: true, probability: 0.997}
+estimates:   # what was measured (informational; odometry at W, in m/s and deg/s)
+  odometry_window_s: 1
+  odometry_windows: 4246
+  v_error:
+    n: 4246
+    median: 1.27244e-05
+    mad_sigma: 0.0076534
+    inlier_std: 0.0108521
+    outlier_fraction: 0.007301
+  omega_error_deg:
+    n: 4246
+    median: 0.0783154
+    mad_sigma: 0.893731
+    inlier_std: 1.4127
+    outlier_fraction: 0.07254
+  v_sigma_constant: 0.0076534
+  v_sigma_fraction_of_speed: 0.122388
+  omega_sigma_constant_deg: 0.893731
+  omega_sigma_fraction_of_rate: 0.370802
+  sigma_by_window:   # W: [sigma_v, sigma_omega_deg] at W, and scaled to dt
+    "0.1": {at_window: [0.0124762, 3.39124], at_dt: [0.0278977, 7.58303]}
+    "0.2": {at_window: [0.00801008, 1.77701], at_dt: [0.0253301, 5.61941]}
+    "0.5": {at_window: [0.00728414, 1.15688], at_dt: [0.0364207, 5.7844]}
+    "1": {at_window: [0.0076534, 0.893731], at_dt: [0.0541177, 6.31963]}
+    "2": {at_window: [0.00836284, 0.76115], at_dt: [0.0836284, 7.6115]}
+    "5": {at_window: [0.00776646, 0.623149], at_dt: [0.122798, 9.85285]}
+  range_landmarks:
+    n: 15337
+    median: 0.0121503
+    mad_sigma: 0.131422
+    inlier_std: 0.168318
+    outlier_fraction: 0.005477
+  bearing_landmarks_deg:
+    n: 15337
+    median: -0.0818788
+    mad_sigma: 0.477833
+    inlier_std: 0.648956
+    outlier_fraction: 0.01017
+  range_robots:
+    n: 3896
+    median: 0.0312482
+    mad_sigma: 0.0946323
+    inlier_std: 0.10975
+    outlier_fraction: 0.007957
+  bearing_robots_deg:
+    n: 3896
+    median: -0.131349
+    mad_sigma: 0.375372
+    inlier_std: 0.513863
+    outlier_fraction: 0.02746
+  outlier_fraction_landmarks: 0.01532
+  outlier_fraction_robots: 0.03414
+  ignored_barcodes: 6

@@ -1,0 +1,8 @@
+# Tests of common/datasets (MRCLAM reader, replay, config, noise estimation). The tests that need the real
+# dataset skip with a message when it is absent (COOPNAV_DATA_DIR or <source>/../shared/data).
+coopnav_add_gtest(NAME test_datasets_mrclam_reader SOURCES test_mrclam_reader.cpp
+  LIBS coopnav_datasets LABELS datasets TIMEOUT 120)
+coopnav_add_gtest(NAME test_datasets_mrclam_config SOURCES test_mrclam_config.cpp
+  LIBS coopnav_datasets LABELS datasets TIMEOUT 120)
+coopnav_add_gtest(NAME test_datasets_mrclam_run SOURCES test_mrclam_run.cpp
+  LIBS coopnav_datasets coopnav_eval LABELS datasets TIMEOUT 300)
