@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "coopnav/transport/convert.hpp"
 #include "interim_master.hpp"
@@ -139,27 +140,52 @@ void ImdclAgent::apply(const msg::UpdateMessage& update) {
   const Eigen::MatrixXd A_b = to_eigen(update.PhiT_HT_Sinv_b());
   const Eigen::MatrixXd A_a = to_eigen(update.PhiT_HT_Sinv_a());
 
+  // Pi^i_jk by reference where stored (j < k), else materialized transposed into `scratch` (as Pi() does,
+  // so that every product below has the operand types and hence the rounding of the plain formula).
+  const auto pi_ref = [this](int j, int k, Eigen::MatrixXd& scratch) -> const Eigen::MatrixXd& {
+    if (j < k) {
+      const auto it = pi_.find({j, k});
+      if (it == pi_.end()) throw std::invalid_argument("ImdclAgent::Pi: pair not in team");
+      return it->second;
+    }
+    const auto it = pi_.find({k, j});
+    if (it == pi_.end()) throw std::invalid_argument("ImdclAgent::Pi: pair not in team");
+    scratch = it->second.transpose();  // Pi_jk := Pi_kj^T
+    return scratch;
+  };
+
   // (26) Gamma_j = Pi^i_jb A_b - Pi^i_ja A_a for j not in {a, b}, from the Pi of before this update;
   // Gamma_a, Gamma_b from the message (once when a == b: absolute measurement, A_a = 0).
-  std::map<int, Eigen::MatrixXd> gamma;
-  for (const TeamMember& m : team_) {
-    const int j = m.id;
+  // gamma[p] belongs to team_[p] (ascending id), so (27c) below needs no lookup.
+  std::vector<Eigen::MatrixXd> gamma(team_.size());
+  std::size_t self = 0;
+  Eigen::MatrixXd scratch_b, scratch_a;
+  for (std::size_t p = 0; p < team_.size(); ++p) {
+    const int j = team_[p].id;
+    if (j == id_) self = p;
     if (j == a) {
-      gamma.emplace(j, to_eigen(update.Gamma_a()));
+      gamma[p] = to_eigen(update.Gamma_a());
     } else if (j == b) {
-      gamma.emplace(j, to_eigen(update.Gamma_b()));
+      gamma[p] = to_eigen(update.Gamma_b());
     } else if (a == b) {
-      gamma.emplace(j, Pi(j, b) * A_b);
+      gamma[p] = pi_ref(j, b, scratch_b) * A_b;
     } else {
-      gamma.emplace(j, Pi(j, b) * A_b - Pi(j, a) * A_a);
+      gamma[p] = pi_ref(j, b, scratch_b) * A_b - pi_ref(j, a, scratch_a) * A_a;
     }
   }
-  const Eigen::MatrixXd& Gi = gamma.at(id_);
+  const Eigen::MatrixXd& Gi = gamma[self];
   x_.noalias() += Phi_ * (Gi * r_bar);  // (27a)
   const Eigen::MatrixXd PhiGi = Phi_ * Gi;
   P_.noalias() -= PhiGi * PhiGi.transpose();  // (27b)
-  for (auto& [pair, pi] : pi_) {
-    pi.noalias() -= gamma.at(pair.first) * gamma.at(pair.second).transpose();  // (27c)
+  // (27c) for every stored pair. pi_ holds exactly the pairs (team_[p].id, team_[q].id), p < q, and a std::map
+  // iterates them in ascending (j, l) order, i.e. in the order of this double loop.
+  const std::size_t n = team_.size();
+  if (pi_.size() != n * (n - 1) / 2) throw std::logic_error("ImdclAgent::apply: Pi storage out of step with the team");
+  auto it = pi_.begin();
+  for (std::size_t p = 0; p < team_.size(); ++p) {
+    for (std::size_t q = p + 1; q < team_.size(); ++q, ++it) {
+      detail::subtract_outer(it->second, gamma[p], gamma[q]);  // (27c) Pi_jl -= Gamma_j Gamma_l^T
+    }
   }
 }
 

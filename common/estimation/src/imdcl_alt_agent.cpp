@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "coopnav/transport/convert.hpp"
 #include "interim_master.hpp"
@@ -140,21 +141,36 @@ std::optional<msg::UpdateMessageAlt> ImdclAltAgent::make_update(const Measuremen
 void ImdclAltAgent::apply(const msg::UpdateMessageAlt& update) {
   clock_.require_step(update.step(), id_);
   if (update.gamma_ids().size() != update.Gamma().size()) throw std::invalid_argument("UpdateMessageAlt: malformed");
-  std::map<int, Eigen::MatrixXd> gamma;
-  for (std::size_t k = 0; k < update.gamma_ids().size(); ++k) {
-    gamma.emplace(static_cast<int>(update.gamma_ids()[k]), to_eigen(update.Gamma()[k]));
+  // Message positions ordered by id (stable: the first of duplicate ids wins, as a map's emplace would do);
+  // then (33c) walks pi_ (ascending id) and this list together instead of looking every robot up.
+  for (const msg::Matrix& g : update.Gamma()) {
+    if (!transport::well_formed(g)) to_eigen(g);  // throws, naming the bad sizes (all are checked, as before)
   }
-  const auto self = gamma.find(id_);
-  if (self == gamma.end()) throw std::invalid_argument("UpdateMessageAlt: no Gamma for this robot");
+  const auto& ids = update.gamma_ids();
+  std::vector<std::size_t> order(ids.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  if (!std::is_sorted(ids.begin(), ids.end())) {
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t l, std::size_t r) { return ids[l] < ids[r]; });
+  }
+  const auto find = [&](std::size_t& pos, int j) -> const msg::Matrix* {  // first position >= pos with id j
+    while (pos < order.size() && static_cast<int>(ids[order[pos]]) < j) ++pos;
+    return pos < order.size() && static_cast<int>(ids[order[pos]]) == j ? &update.Gamma()[order[pos]] : nullptr;
+  };
+  std::size_t pos = 0;
+  const msg::Matrix* self = find(pos, id_);
+  if (!self) throw std::invalid_argument("UpdateMessageAlt: no Gamma for this robot");
   const Eigen::VectorXd r_bar = to_eigen(update.r_bar());
-  const Eigen::MatrixXd& Gi = self->second;
+  const Eigen::MatrixXd Gi = to_eigen(*self);
   x_.noalias() += Phi_ * (Gi * r_bar);  // (33a)
   const Eigen::MatrixXd PhiGi = Phi_ * Gi;
   P_.noalias() -= PhiGi * PhiGi.transpose();  // (33b)
+  pos = 0;
+  Eigen::MatrixXd Gj;
   for (auto& [j, pi] : pi_) {
-    const auto g = gamma.find(j);
-    if (g == gamma.end()) throw std::invalid_argument("UpdateMessageAlt: no Gamma for robot " + std::to_string(j));
-    pi.noalias() -= Gi * g->second.transpose();  // (33c)
+    const msg::Matrix* g = find(pos, j);
+    if (!g) throw std::invalid_argument("UpdateMessageAlt: no Gamma for robot " + std::to_string(j));
+    Gj = to_eigen(*g);
+    detail::subtract_outer(pi, Gi, Gj);  // (33c) Pi_ij -= Gamma_i Gamma_j^T
   }
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <optional>
+#include <stdexcept>
 
 #include "coopnav/estimation/common.hpp"
 
@@ -25,5 +26,39 @@ std::optional<MasterTerms> master_terms(const MeasurementSample& m, const Measur
                                         const Eigen::MatrixXd& Phia, const Eigen::VectorXd* xb,
                                         const Eigen::MatrixXd* Pb, const Eigen::MatrixXd* Phib,
                                         const Eigen::MatrixXd* Pi_ab, Gate& gate);
+
+/// (27c)/(33c) Pi -= G1 G2^T for the small blocks of one pair (n^j x n_z times n_z x n^l).
+/// Same arithmetic, in the same order, as Eigen's `Pi.noalias() -= G1 * G2.transpose()` for these sizes (its
+/// coefficient-based lazy product: each coefficient is the sum over k = 0.. of G1(r,k) G2(c,k), accumulated from
+/// 0 in ascending k, then subtracted), so the results are bit for bit those of that expression, but without its
+/// per-call dispatch on dynamic sizes, which cost ~570 instructions per 3x3 block (callgrind, BENCHMARKS.md).
+template <int Rows, int Cols, int Depth>
+inline void subtract_outer_fixed(double* out, const double* a, const double* b, Eigen::Index rows, Eigen::Index cols,
+                                 Eigen::Index depth) {
+  const Eigen::Index R = Rows > 0 ? Rows : rows, C = Cols > 0 ? Cols : cols, D = Depth > 0 ? Depth : depth;
+  for (Eigen::Index c = 0; c < C; ++c) {
+    for (Eigen::Index r = 0; r < R; ++r) {
+      double s = 0.0;
+      for (Eigen::Index k = 0; k < D; ++k) s += a[r + k * R] * b[c + k * C];
+      out[r + c * R] -= s;
+    }
+  }
+}
+
+inline void subtract_outer(Eigen::MatrixXd& pi, const Eigen::MatrixXd& g1, const Eigen::MatrixXd& g2) {
+  const Eigen::Index rows = g1.rows(), cols = g2.rows(), depth = g1.cols();
+  if (pi.rows() != rows || pi.cols() != cols || g2.cols() != depth) {
+    throw std::invalid_argument("subtract_outer: sizes do not match");
+  }
+  double* out = pi.data();
+  const double* a = g1.data();
+  const double* b = g2.data();
+  if (rows == 3 && cols == 3) {  // planar robots: unrolled by the compiler for n_z = 1, 2, 3
+    if (depth == 3) return subtract_outer_fixed<3, 3, 3>(out, a, b, rows, cols, depth);
+    if (depth == 2) return subtract_outer_fixed<3, 3, 2>(out, a, b, rows, cols, depth);
+    if (depth == 1) return subtract_outer_fixed<3, 3, 1>(out, a, b, rows, cols, depth);
+  }
+  subtract_outer_fixed<0, 0, 0>(out, a, b, rows, cols, depth);
+}
 
 }  // namespace coopnav::estimation::detail
