@@ -1,0 +1,7 @@
+# VIO tests: Jacobians vs central differences, covariance vs Monte Carlo, simulator, filter consistency and
+# online calibration (the last two need ../shared/data/trajectories and skip with a message if it is absent).
+coopnav_add_gtest(NAME test_vio_models SOURCES test_vio_models.cpp LIBS coopnav_vio coopnav_models TIMEOUT 60)
+coopnav_add_gtest(NAME test_vio_propagation SOURCES test_vio_propagation.cpp
+  LIBS coopnav_vio coopnav_models coopnav_eval TIMEOUT 120)
+coopnav_add_gtest(NAME test_vio_sim SOURCES test_vio_sim.cpp LIBS coopnav_vio_sim TIMEOUT 60)
+coopnav_add_gtest(NAME test_vio_filter SOURCES test_vio_filter.cpp LIBS coopnav_vio_sim coopnav_eval TIMEOUT 180)
