@@ -110,6 +110,7 @@ int main(int argc, char** argv) {
     if (!alone && !matched()) spdlog::warn("agent {}: not every peer matched after {} s; starting anyway", id, startup_timeout);
     const auto settle = Clock::now();
     while (Clock::now() - settle < std::chrono::milliseconds(300)) bus.poll(std::chrono::milliseconds(10));
+    bus.enable_injected_loss(true);  // --dds-loss: the link degrades once the team has formed
     spdlog::debug("agent {}: team matched after {:.3f} s", id,
                   std::chrono::duration<double>(Clock::now() - barrier_start).count());
 

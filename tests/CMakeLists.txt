@@ -1,7 +1,7 @@
 # Tests mirror the source layout: tests/<area>/ for common/<area>/, plus process-level suites.
 # coopnav_add_gtest(NAME name SOURCES a.cpp b.cpp LIBS lib1 lib2 [LABELS l1 l2] [TIMEOUT s] [LOCK r])
-# LOCK: a ctest RESOURCE_LOCK; tests that start many DDS processes take "dds_heavy" so that two
-# of them never share the 2 cores at once.
+# LOCK: a ctest RESOURCE_LOCK. Every test that creates DDS participants takes "dds": two of them at
+# once could pick the same private domain and hear each other (and many processes share 2 cores).
 function(coopnav_add_gtest)
   cmake_parse_arguments(T "" "NAME;TIMEOUT;LOCK" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})

@@ -66,6 +66,12 @@
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
       </qos>
+      <!-- reliability timings: a lost sample is repaired within ~0.1 s (Fast DDS' default heartbeat is 3 s) -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
+        <nackSupressionDuration><sec>0</sec><nanosec>0</nanosec></nackSupressionDuration>
+      </times>
     </data_writer>
     <data_reader profile_name="default_reader">
       <topic>
@@ -78,6 +84,9 @@
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
       </qos>
+      <times>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
+      </times>
     </data_reader>
     <!-- udp_loopback: UDPv4 on 127.0.0.1 only, data sharing off, reliable: every sample really crosses a socket (for fault injection). -->
     <participant profile_name="udp_loopback">
@@ -118,6 +127,12 @@
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
+      <!-- reliability timings: a lost sample is repaired within ~0.1 s (Fast DDS' default heartbeat is 3 s) -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
+        <nackSupressionDuration><sec>0</sec><nanosec>0</nanosec></nackSupressionDuration>
+      </times>
     </data_writer>
     <data_reader profile_name="udp_loopback_reader">
       <topic>
@@ -131,6 +146,9 @@
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
+      <times>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
+      </times>
     </data_reader>
     <!-- best_effort: as default (shared memory + UDPv4 on 127.0.0.1) but best-effort writers and readers: no retransmission of lost samples. -->
     <participant profile_name="best_effort">
@@ -168,6 +186,12 @@
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
       </qos>
+      <!-- reliability timings: a lost sample is repaired within ~0.1 s (Fast DDS' default heartbeat is 3 s) -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
+        <nackSupressionDuration><sec>0</sec><nanosec>0</nanosec></nackSupressionDuration>
+      </times>
     </data_writer>
     <data_reader profile_name="best_effort_reader">
       <topic>
@@ -180,6 +204,9 @@
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
       </qos>
+      <times>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
+      </times>
     </data_reader>
     <!-- best_effort_udp: UDPv4 on 127.0.0.1 only, data sharing off, best effort (for loss experiments over UDP). -->
     <participant profile_name="best_effort_udp">
@@ -220,6 +247,12 @@
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
+      <!-- reliability timings: a lost sample is repaired within ~0.1 s (Fast DDS' default heartbeat is 3 s) -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
+        <nackSupressionDuration><sec>0</sec><nanosec>0</nanosec></nackSupressionDuration>
+      </times>
     </data_writer>
     <data_reader profile_name="best_effort_udp_reader">
       <topic>
@@ -233,6 +266,9 @@
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
+      <times>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
+      </times>
     </data_reader>
     <!-- namespace: agents in separate network namespaces: UDPv4 on the one interface given (option dds-interface), unicast peer list (option dds-peers), data sharing off, reliable. -->
     <participant profile_name="namespace">
@@ -273,6 +309,12 @@
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
+      <!-- reliability timings: a lost sample is repaired within ~0.1 s (Fast DDS' default heartbeat is 3 s) -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
+        <nackSupressionDuration><sec>0</sec><nanosec>0</nanosec></nackSupressionDuration>
+      </times>
     </data_writer>
     <data_reader profile_name="namespace_reader">
       <topic>
@@ -286,6 +328,9 @@
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
+      <times>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
+      </times>
     </data_reader>
   </profiles>
 </dds>

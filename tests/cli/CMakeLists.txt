@@ -9,6 +9,6 @@ target_compile_definitions(test_cli_mc PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopna
 coopnav_add_gtest(NAME test_cli_run
   SOURCES test_cli_run.cpp
   LIBS nlohmann_json::nlohmann_json
-  LABELS cli dds multiprocess TIMEOUT 200 LOCK dds_heavy)
+  LABELS cli dds multiprocess TIMEOUT 200 LOCK dds)
 add_dependencies(test_cli_run coopnav coopnav-agent coopnav-fusion-center)
 target_compile_definitions(test_cli_run PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>")

@@ -22,7 +22,7 @@ inline std::string scenario_path(const std::string& name) {
 inline std::string qos(const std::string& profile) {
   return std::string(COOPNAV_SOURCE_DIR) + "/configs/qos/profiles.xml:" + profile;
 }
-inline int private_domain(int offset) { return 100 + (static_cast<int>(::getpid()) + 7 * offset) % 120; }
+inline int private_domain(int offset) { return 1 + (static_cast<int>(::getpid()) * 31 + 7 * offset) % 230; }
 
 struct StateRow {
   double t = 0;

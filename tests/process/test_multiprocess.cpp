@@ -4,6 +4,11 @@
 // by flag only; and a SIGKILLed agent does not stop the team.
 #include "process_test_support.hpp"
 
+#include <nlohmann/json.hpp>
+
+#include "coopnav/estimation/dead_reckoning.hpp"
+#include "coopnav/models/unicycle.hpp"
+
 using namespace coopnav;
 
 namespace {
@@ -118,4 +123,84 @@ TEST(MultiProcessFaults, SigkilledAgentDoesNotStopTheTeam) {
     }
   }
   std::printf("[figure] SIGKILL of agent 5 at step 150: the other 7 finished all steps, wall %.2f s\n", result.wall_s);
+}
+
+TEST(MultiProcessFaults, ReliableQosUnder30PercentLossEqualsLossFree) {
+  // Fast DDS' test transport drops 30 % of every agent's outgoing RTPS messages (data, heartbeats,
+  // acknacks, endpoint discovery; participant announcements are spared), deterministically, once the team
+  // has formed. Reliable QoS repairs every loss: not one update-message is lost and every estimate equals
+  // the loss-free in-process run. Repairs cost round trips, so the team is slow: the test gives it 40 s
+  // and checks every step it completed.
+  for (const char* algorithm : {"imdcl", "imdcl_alt"}) {
+    const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) / (std::string("mp_loss_") + algorithm);
+    std::filesystem::remove_all(out);
+    auto spec = test::team_spec("random_8robots.yaml", algorithm, "udp_loopback", out, test::private_domain(30));
+    spec.extra_agent_args = {"--dds-loss", "30"};
+    spec.timeout = std::chrono::seconds(40);
+    const sim::Simulator sim(io::load_scenario(spec.scenario));
+    const auto result = process::launch_team(spec, sim.num_steps());
+    const auto reference = protocol::run_team_in_process(sim, protocol::algorithm_from_string(algorithm), 0,
+                                                         protocol::team_config(sim));
+    double worst = 0;
+    std::size_t fewest = sim.num_steps() + 1;
+    for (const auto& [id, track] : reference.robots) {
+      const auto rows = test::read_state(out / ("agent_" + std::to_string(id)) / "state.csv", 3);
+      fewest = std::min(fewest, rows.size());
+      ASSERT_LE(rows.size(), track.estimates.size());
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        ASSERT_EQ(rows[k].step, track.estimates[k].step);
+        worst = std::max({worst, test::rel(rows[k].x, track.estimates[k].x), test::rel(rows[k].P, track.estimates[k].P)});
+      }
+    }
+    EXPECT_GE(fewest, 6u) << "the team hardly moved under loss";
+    EXPECT_LE(worst, 1e-9);
+    std::printf("[figure] %s, udp_loopback, 30 %% RTPS loss: every agent completed >= %zu steps in %.1f s, all equal "
+                "to the loss-free run (max rel dev %.1e)%s\n",
+                algorithm, fewest - 1, result.wall_s, worst, result.timed_out ? " (stopped by the test's time limit)" : "");
+  }
+}
+
+TEST(MultiProcessFaults, FusionCenterCrashAgentsGoOnByDeadReckoning) {
+  const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) / "mp_center_kill";
+  std::filesystem::remove_all(out);
+  auto spec = test::team_spec("kia_fig3.yaml", "centralized", "default", out, test::private_domain(31));
+  spec.kill_center = true;
+  spec.kill_at_step = 500;
+  spec.timeout = std::chrono::seconds(120);
+  const sim::Simulator sim(io::load_scenario(spec.scenario));
+  const auto result = process::launch_team(spec, sim.num_steps());
+  ASSERT_TRUE(result.ok()) << test::failure_report(result, out);
+  const auto reference = protocol::run_team_in_process(sim, protocol::Algorithm::Centralized, 0, protocol::team_config(sim));
+  const auto streams = sim.generate({std::nullopt, 0});
+  for (const auto& [id, track] : reference.robots) {
+    const auto dir = out / ("agent_" + std::to_string(id));
+    const auto rows = test::read_state(dir / "state.csv", 3);
+    ASSERT_EQ(rows.size(), track.estimates.size()) << "robot " << id << " did not finish";
+    // Up to the crash: the center's estimates. From then on: dead reckoning from the last one.
+    std::size_t first_local = rows.size();
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      if (test::rel(rows[k].x, track.estimates[k].x) > 1e-9 || test::rel(rows[k].P, track.estimates[k].P) > 1e-9) {
+        first_local = k;
+        break;
+      }
+    }
+    ASSERT_GE(first_local, 500u) << "robot " << id;
+    ASSERT_LT(first_local, rows.size()) << "robot " << id << ": the crash changed nothing";
+    estimation::RobotInit init{id, std::make_shared<models::Unicycle>(sim.motion_model(id)), rows[first_local - 1].x,
+                               rows[first_local - 1].P};
+    estimation::DeadReckoning dr(init, rows[first_local - 1].step, rows[first_local - 1].t);
+    double worst = 0;
+    for (std::size_t k = first_local; k < rows.size(); ++k) {
+      for (const auto& u : streams[k - 1].odometry) {
+        if (u.robot == id) dr.propagate(u);
+      }
+      worst = std::max({worst, test::rel(rows[k].x, dr.x()), test::rel(rows[k].P, dr.P())});
+    }
+    EXPECT_LE(worst, 1e-9) << "robot " << id;
+    std::ifstream log(dir / "agent.log");
+    const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("fusion center lost"), std::string::npos) << "robot " << id;
+    std::printf("[figure] fusion center SIGKILLed at step 500: robot %d took over by dead reckoning from step %zu\n", id,
+                first_local);
+  }
 }

@@ -3,8 +3,8 @@ coopnav_add_gtest(NAME transport_unit_test
   LIBS coopnav_transport)
 coopnav_add_gtest(NAME transport_dds_test
   SOURCES bus_conformance_test.cpp qos_profile_test.cpp
-  LIBS coopnav_transport LABELS dds)
+  LIBS coopnav_transport LABELS dds LOCK dds)
 coopnav_add_gtest(NAME transport_multiprocess_test
   SOURCES dds_multiprocess_test.cpp
-  LIBS coopnav_transport LABELS dds multiprocess TIMEOUT 200 LOCK dds_heavy)
+  LIBS coopnav_transport LABELS dds multiprocess TIMEOUT 200 LOCK dds)
 add_dependencies(transport_multiprocess_test coopnav-dds-probe)

@@ -11,7 +11,7 @@
 namespace coopnav::test {
 
 /// A DDS domain of its own for this test process, so concurrent test runs never see each other.
-inline int private_domain(int offset = 0) { return 100 + (static_cast<int>(::getpid()) + offset) % 120; }
+inline int private_domain(int offset = 0) { return 1 + (static_cast<int>(::getpid()) * 31 + offset) % 230; }
 
 inline std::string profiles_file() { return std::string(COOPNAV_SOURCE_DIR) + "/configs/qos/profiles.xml"; }
 

@@ -296,7 +296,13 @@ private:
       }
       auto s = slots_.find(key);
       if (s == slots_.end()) return;  // wait for the slot's message
-      Traits::apply(estimator_, s->second);
+      try {
+        Traits::apply(estimator_, s->second);
+      } catch (const std::exception& e) {
+        // Never die on what the network delivers: the estimator checks before it changes anything.
+        spdlog::error("agent {}: update {} of step {} not applied: {}", id_, next_order_, step_, e.what());
+        ++unusable_updates_;
+      }
       slots_.erase(s);
       ++next_order_;
     }
@@ -367,6 +373,7 @@ private:
   std::uint64_t request_counter_ = 0, waiting_request_ = 0;
   msg::LandmarkMessage landmark_;
   bool have_landmark_ = false;
+  long unusable_updates_ = 0;
 };
 
 // ---------------------------------------------------------------------------------------------------
@@ -396,8 +403,8 @@ class CentralizedClientNode final : public AgentNode {
 public:
   CentralizedClientNode(const TeamConfig& team, estimation::RobotInit self, long step0, double t0,
                         transport::Bus& bus, transport::MessageValidator& validator)
-      : id_(self.id), out_(bus, static_cast<uint32_t>(self.id)), validator_(validator), team_(team),
-        dt_t_(t0) {
+      : id_(self.id), motion_(self.motion), out_(bus, static_cast<uint32_t>(self.id)), validator_(validator),
+        team_(team), dt_t_(t0) {
     current_ = {step0, t0, self.x0, self.P0};
     have_ = true;
     validator.subscribe<msg::Estimate>(bus, [this](const msg::Estimate& e) { on_estimate(e); });
@@ -408,9 +415,16 @@ public:
   int id() const override { return id_; }
   void start_step(const OdometrySample& odometry, std::vector<MeasurementSample> measurements) override {
     if (!have_) throw std::logic_error("start_step before the previous step is done");
+    if (fallback_) {  // the center is gone: dead reckoning from its last estimate (16a), (16b)
+      fallback_->propagate(odometry);
+      step_ = odometry.step;
+      current_ = {fallback_->step(), fallback_->time(), fallback_->x(), fallback_->P()};
+      return;
+    }
     step_ = odometry.step;
     validator_.set_current_step(step_);
     have_ = false;
+    pending_odometry_ = odometry;
     out_.publish(transport::to_msg(odometry, odometry.t - dt_t_), step_, odometry.t);
     dt_t_ = odometry.t;
     msg::MeasurementSet set;
@@ -431,7 +445,20 @@ public:
   }
   bool step_done() const override { return have_; }
   StepEstimate estimate() const override { return current_; }
-  void peer_lost(int) override {}
+  void peer_lost(int id) override {
+    if (id != static_cast<int>(team_.fusion_center_id) || fallback_) return;
+    // Fusion center lost: keep estimating by dead reckoning from the last estimate and covariance it
+    // sent (the step in flight is redone locally from that estimate).
+    estimation::RobotInit init{id_, motion_, current_.x, current_.P};
+    fallback_ = std::make_unique<estimation::DeadReckoning>(init, current_.step, current_.t);
+    spdlog::warn("agent {}: fusion center lost at step {}; continuing by dead reckoning from its last estimate "
+                 "(step {})", id_, step_, current_.step);
+    if (!have_ && pending_odometry_) {
+      fallback_->propagate(*pending_odometry_);
+      current_ = {fallback_->step(), fallback_->time(), fallback_->x(), fallback_->P()};
+    }
+    have_ = true;
+  }
   std::string status() const override {
     return "agent " + std::to_string(id_) + " step " + std::to_string(step_) +
            (have_ ? ": done" : ": waiting for the fusion center's estimate");
@@ -454,10 +481,13 @@ private:
   }
 
   int id_;
+  std::shared_ptr<const models::MotionModel> motion_;
   StampedPublisher out_;
   transport::MessageValidator& validator_;
   TeamConfig team_;
   double dt_t_;
+  std::optional<OdometrySample> pending_odometry_;
+  std::unique_ptr<estimation::DeadReckoning> fallback_;
   long step_ = 0;
   bool have_ = false;
   StepEstimate current_;

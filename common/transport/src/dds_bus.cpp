@@ -117,11 +117,13 @@ struct LossInjector {
   std::uint64_t state;
   std::uint32_t threshold;  // drop when (next() >> 32) < threshold
   std::atomic<std::uint64_t> drops{0}, passes{0};
+  std::atomic<bool> enabled{false};
   std::mutex m;
   LossInjector(std::uint64_t seed, double percent)
       : state(seed * 0x9E3779B97F4A7C15ull + 1),
         threshold(static_cast<std::uint32_t>(percent / 100.0 * 4294967295.0)) {}
   bool drop() {
+    if (!enabled.load()) return false;
     std::uint64_t z;
     {
       std::lock_guard<std::mutex> lock(m);
@@ -136,7 +138,46 @@ struct LossInjector {
   }
 };
 
-void install_loss(const std::shared_ptr<LossInjector>& loss, dds::DomainParticipantQos& qos) {
+/// True if an RTPS message carries participant announcements (SPDP, writer entity 0x000100c2). Those are
+/// spared by the loss injection: the experiment is about a degraded link inside a team that exists, and
+/// the participant lease would otherwise expire at random and split the team's view of who is alive.
+bool carries_spdp(const rtps::CDRMessage_t& m) {
+  if (m.length < 20) return false;
+  std::uint32_t pos = 20;  // RTPS header
+  while (pos + 4 <= m.length) {
+    const std::uint8_t id = m.buffer[pos];
+    const std::uint8_t flags = m.buffer[pos + 1];
+    const bool little = flags & 0x1;
+    const std::uint16_t len = little ? std::uint16_t(m.buffer[pos + 2] | (m.buffer[pos + 3] << 8))
+                                     : std::uint16_t((m.buffer[pos + 2] << 8) | m.buffer[pos + 3]);
+    if (id == 0x15 && pos + 4 + 12 <= m.length) {  // DATA: extraFlags(2) octetsToInlineQos(2) readerId writerId
+      const std::uint8_t* w = m.buffer + pos + 4 + 8;
+      if (w[0] == 0x00 && w[1] == 0x01 && w[2] == 0x00 && w[3] == 0xc2) return true;
+    }
+    if (len == 0) break;  // last submessage extends to the end
+    pos += 4 + len;
+  }
+  return false;
+}
+
+void install_loss(const std::shared_ptr<LossInjector>& loss, dds::DomainParticipantQos& qos, int domain) {
+  // The test transport probes a peer given without a port on 4 participant ports only, whatever the
+  // profile says: list the metatraffic ports of participant ids 0..119 explicitly (RTPS port mapping
+  // 7400 + 250 domain + 10 + 2 id).
+  auto& peers = qos.wire_protocol().builtin.initialPeersList;
+  rtps::LocatorList_t expanded;
+  for (const auto& p : peers) {
+    if (p.port != 0) {
+      expanded.push_back(p);
+      continue;
+    }
+    for (std::uint32_t id = 0; id < 120; ++id) {
+      rtps::Locator_t l = p;
+      l.port = 7400 + 250 * static_cast<std::uint32_t>(domain) + 10 + 2 * id;
+      expanded.push_back(l);
+    }
+  }
+  peers = expanded;
   for (auto& t : qos.transport().user_transports) {
     auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t);
     if (!udp) continue;
@@ -146,7 +187,7 @@ void install_loss(const std::shared_ptr<LossInjector>& loss, dds::DomainParticip
     test->sendBufferSize = udp->sendBufferSize;
     test->receiveBufferSize = udp->receiveBufferSize;
     test->TTL = udp->TTL;
-    test->messages_filter_ = [loss](rtps::CDRMessage_t&) { return loss->drop(); };
+    test->messages_filter_ = [loss](rtps::CDRMessage_t& m) { return !carries_spdp(m) && loss->drop(); };
     t = test;
   }
 }
@@ -289,7 +330,7 @@ DdsBus::DdsBus(const DdsConfig& config) : impl_(std::make_unique<Impl>()) {
   }
   if (config.loss_percent > 0) {
     impl_->loss = std::make_shared<LossInjector>(config.loss_seed, config.loss_percent);
-    install_loss(impl_->loss, qos);
+    install_loss(impl_->loss, qos, config.domain_id);
   }
   if (config.participant_id >= 0) qos.wire_protocol().participant_id = config.participant_id;
   qos.name(config.participant_name);
@@ -394,6 +435,10 @@ std::size_t DdsBus::peer_count() const {
 }
 
 const BusStatistics& DdsBus::statistics() const { return impl_->stats; }
+
+void DdsBus::enable_injected_loss(bool on) {
+  if (impl_->loss) impl_->loss->enabled = on;
+}
 
 std::uint64_t DdsBus::injected_drops() const { return impl_->loss ? impl_->loss->drops.load() : 0; }
 std::uint64_t DdsBus::injected_passes() const { return impl_->loss ? impl_->loss->passes.load() : 0; }

@@ -32,9 +32,9 @@ struct DdsConfig {
   /// Unicast discovery peers (IPv4 addresses); when set, they replace the profile's initial peers.
   std::vector<std::string> peers;
   /// Fault injection (Fast DDS' test_UDPv4 transport replaces every UDPv4 transport of the profile):
-  /// drop this percentage of all outgoing RTPS messages (data, heartbeats, acknacks, discovery),
-  /// chosen by a deterministic pseudo-random sequence seeded with `loss_seed`. 0: off. UDP only, so use
-  /// a UDP-only profile (udp_loopback, best_effort_udp, namespace).
+  /// drop this percentage of all outgoing RTPS messages (user data, heartbeats, acknacks, gaps, endpoint
+  /// discovery) except participant announcements, chosen by a deterministic pseudo-random sequence seeded
+  /// with `loss_seed`. 0: off. UDP only, so use a UDP-only profile (udp_loopback, best_effort_udp, namespace).
   double loss_percent = 0.0;
   std::uint64_t loss_seed = 1;
   /// Extra transport added in code (e.g. Fast DDS' test_UDPv4 transport for fault injection);
@@ -71,6 +71,8 @@ public:
   /// it left (removed) or its lease expired (dropped, e.g. after SIGKILL).
   std::map<std::string, bool> participants_by_name() const;
 
+  /// The loss injection starts switched off (so a team forms first); this switches it.
+  void enable_injected_loss(bool on);
   /// RTPS messages dropped by the loss injection so far, and messages it let through.
   std::uint64_t injected_drops() const;
   std::uint64_t injected_passes() const;
