@@ -74,6 +74,7 @@ int main(int argc, char** argv) {
 
     transport::DdsBus bus(process::dds_config(dds, id, process::agent_participant_name(id)));
     transport::MessageValidator validator(input.description);
+    validator.set_current_step(0);  // from the start, a message far from our step is refused
     auto node = protocol::make_agent_node(algorithm, team, self, 0, 0.0, bus, validator);
 
     std::map<std::string, int> watched;

@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
     const auto& team = source.input.team;
     transport::DdsBus bus(process::dds_config(dds, 0, process::kFusionCenterName));
     transport::MessageValidator validator(source.input.description);
+    validator.set_current_step(0);  // from the start, a message far from our step is refused
     protocol::FusionCenterNode center(team, source.input.robots, 0, 0.0, bus, validator, joint_every);
     std::map<std::string, int> watched;
     for (int id : source.robot_ids()) watched[process::agent_participant_name(id)] = id;

@@ -204,3 +204,42 @@ TEST(MultiProcessFaults, FusionCenterCrashAgentsGoOnByDeadReckoning) {
                 first_local);
   }
 }
+
+TEST(MultiProcessFaults, RoguePublisherIsRejectedAndChangesNothing) {
+  const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) / "mp_rogue";
+  std::filesystem::remove_all(out);
+  const int domain = test::private_domain(32);
+  auto spec = test::team_spec("random_8robots.yaml", "imdcl", "default", out, domain);
+  const sim::Simulator sim(io::load_scenario(spec.scenario));
+  // The rogue attacks for the whole run: malformed messages of every class on every topic.
+  const std::string rogue = std::string(COOPNAV_BINARY_DIR) + "/bin/coopnav-rogue";
+  const std::string cmd = rogue + " --qos " + test::qos("default") + " --domain " + std::to_string(domain) +
+                          " --duration 6 > " + (std::filesystem::path(::testing::TempDir()) / "rogue.log").string() +
+                          " 2>&1 &";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const auto result = process::launch_team(spec, sim.num_steps());
+  ASSERT_TRUE(result.ok()) << test::failure_report(result, out);
+  const auto reference = protocol::run_team_in_process(sim, protocol::Algorithm::Imdcl, 0, protocol::team_config(sim));
+  double worst = 0;
+  std::map<std::string, std::size_t> rejected;
+  for (const auto& [id, track] : reference.robots) {
+    const auto dir = out / ("agent_" + std::to_string(id));
+    const auto rows = test::read_state(dir / "state.csv", 3);
+    ASSERT_EQ(rows.size(), track.estimates.size()) << "robot " << id;
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      worst = std::max({worst, test::rel(rows[k].x, track.estimates[k].x), test::rel(rows[k].P, track.estimates[k].P)});
+    }
+    std::ifstream f(dir / "traffic.json");
+    const auto t = nlohmann::json::parse(f);
+    for (const auto& [reason, n] : t.at("rejections").items()) rejected[reason] += n.get<std::size_t>();
+  }
+  EXPECT_LE(worst, 1e-9) << "the rogue changed an estimate";
+  for (const char* reason : {"unknown_robot", "future_sequence", "wrong_size", "not_finite", "future_step",
+                             "bad_value", "replayed_sequence"}) {
+    EXPECT_GT(rejected[reason], 0u) << reason << " was never rejected";
+  }
+  std::string figures;
+  for (const auto& [reason, n] : rejected) figures += " " + reason + "=" + std::to_string(n);
+  std::printf("[figure] rogue participant: estimates equal the clean run (max rel dev %.1e); rejected:%s\n", worst,
+              figures.c_str());
+}
