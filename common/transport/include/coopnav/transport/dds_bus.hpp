@@ -1,6 +1,6 @@
 // Bus over eProsima Fast DDS. Every participant, writer and reader comes from the project's XML
 // profiles (configs/qos/*.xml); the built-in default transports are never used (DESIGN.md): a
-// participant profile with use_builtin_transports=true is refused.
+// participant profile with the built-in transports switched on is refused.
 //
 // For a participant profile P the file must also hold data_writer profile "P_writer" and
 // data_reader profile "P_reader". Received samples are queued by the DDS threads and handed to
