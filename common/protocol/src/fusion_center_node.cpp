@@ -15,6 +15,7 @@ FusionCenterNode::FusionCenterNode(const TeamConfig& team, std::vector<estimatio
     : team_(team),
       ekf_(std::move(robots), step0, t0, team.gate),
       out_(bus, team.fusion_center_id),
+      validator_(validator),
       step_(step0),
       joint_every_(joint_every) {
   for (const auto& m : team.members) live_.insert(m.id);
@@ -82,6 +83,7 @@ void FusionCenterNode::advance() {
     std::sort(z.begin(), z.end(), models::canonical_less);
     ekf_.update(std::move(z));
     step_ = k;
+    validator_.set_current_step(step_);  // stale / future steps are judged against where the center is
     const double t = u.front().t;
     for (int id : live_) {
       msg::Estimate e;

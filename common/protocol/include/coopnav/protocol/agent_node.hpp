@@ -134,6 +134,7 @@ private:
   TeamConfig team_;
   estimation::CentralizedEkf ekf_;
   StampedPublisher out_;
+  transport::MessageValidator& validator_;
   long step_;
   long joint_every_;
   std::set<int> live_;
