@@ -24,6 +24,7 @@ replay:
   robot_to_robot: true
   initial_sigma: {x: 0.02, y: 0.02, heading_deg: 1.0}
   gate: {enabled: true, probability: 0.997}
+  ci: {weight: optimize, criterion: trace, relative_update: per_robot}
 estimates:   # what was measured (informational; odometry at W, in m/s and deg/s)
   odometry_window_s: 1
   odometry_windows: 4246

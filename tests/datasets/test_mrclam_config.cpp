@@ -49,7 +49,7 @@ TEST(MrclamConfig, ValuesAndUnits) {
   const auto c = parse_mrclam_config(kNoise +
                                          "replay:\n  dt: 0.05\n  start: 60\n  duration: 30\n  with_landmarks: false\n"
                                          "  robots: [3, 1]\n  initial_sigma: {x: 0.1, y: 0.2, heading_deg: 5}\n"
-                                         "  gate: {enabled: false, probability: 0.99}\n  ci: {weight: 0.4, criterion: determinant}\n",
+                                         "  gate: {enabled: false, probability: 0.99}\n  ci: {weight: 0.4, criterion: determinant, relative_update: joint_bound}\n",
                                      "t.yaml");
   const auto& o = c.options;
   EXPECT_DOUBLE_EQ(o.noise.odometry.omega_abs, 3 * M_PI / 180);
@@ -65,6 +65,7 @@ TEST(MrclamConfig, ValuesAndUnits) {
   EXPECT_FALSE(o.ci.gate.enabled);
   EXPECT_DOUBLE_EQ(*o.ci.fixed_omega, 0.4);
   EXPECT_EQ(o.ci.criterion, coopnav::estimation::CiCriterion::Determinant);
+  EXPECT_EQ(o.ci.relative_scheme, coopnav::estimation::CiRelativeScheme::JointBound);
 }
 
 TEST(MrclamConfig, ErrorsNameFileLineKeyAndProblem) {
@@ -91,6 +92,8 @@ TEST(MrclamConfig, ErrorsNameFileLineKeyAndProblem) {
        "t.yaml:10: replay.gate.probability: expected a probability in (0, 1)"},
       {kNoise + "replay:\n  ci: {criterion: volume}\n",
        "t.yaml:10: replay.ci.criterion: expected 'trace' or 'determinant', got 'volume'"},
+      {kNoise + "replay:\n  ci: {relative_update: both}\n",
+       "t.yaml:10: replay.ci.relative_update: expected 'per_robot' or 'joint_bound', got 'both'"},
       {kNoise + "replay:\n  initial_sigma: {x: 0.1, y: 0.1}\n",
        "t.yaml:10: replay.initial_sigma: missing required key 'heading_deg'"},
   };

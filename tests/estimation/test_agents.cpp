@@ -416,6 +416,61 @@ TEST(CovarianceIntersection, BoundedPairUpdateIsConsistentForAnyCorrelation) {
   }
 }
 
+// ci_partial_update against the information form of partial-observation CI and the true error covariance of
+// the estimate it produces, for strongly correlated prior and observation errors.
+TEST(CovarianceIntersection, PartialUpdateIsTheInformationFormAndConsistentForAnyCorrelation) {
+  models::Rng rng(17);
+  auto n01 = [](models::Rng& g) { return g.normal(); };
+  int kept_prior = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::MatrixXd J = random_spd(rng, 5, 0.02);  // joint covariance of (prior error e (3), obs noise w (2))
+    const Eigen::MatrixXd P = J.topLeftCorner(3, 3), Rz = J.bottomRightCorner(2, 2);
+    Eigen::MatrixXd H(2, 3);
+    for (int i = 0; i < H.size(); ++i) H.data()[i] = n01(rng);
+    const Eigen::VectorXd x = Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
+    const Eigen::VectorXd r = Eigen::Vector2d(n01(rng), n01(rng)) * 0.1;  // y - H x
+    for (const auto crit : {CiCriterion::Trace, CiCriterion::Determinant}) {
+      const CiPartialUpdate u = ci_partial_update(x, P, H, r, Rz, crit);
+      auto value = [&](const Eigen::MatrixXd& M) { return crit == CiCriterion::Trace ? M.trace() : std::log(M.determinant()); };
+      if (u.omega == 1.0) {
+        ++kept_prior;
+        EXPECT_EQ(u.x, x);
+        EXPECT_EQ(u.P, P);
+      } else {
+        // P+^-1 = omega P^-1 + (1 - omega) H^T Rz^-1 H; x+ = P+ (omega P^-1 x + (1 - omega) H^T Rz^-1 y).
+        const double w = u.omega;
+        const Eigen::MatrixXd info = w * P.inverse() + (1 - w) * H.transpose() * Rz.inverse() * H;
+        const Eigen::MatrixXd P_ref = info.inverse();
+        const Eigen::VectorXd y = r + H * x;
+        const Eigen::VectorXd x_ref = P_ref * (w * P.inverse() * x + (1 - w) * H.transpose() * Rz.inverse() * y);
+        EXPECT_LT((u.P - P_ref).norm(), 1e-9 * P_ref.norm()) << "trial " << trial;
+        EXPECT_LT((u.x - x_ref).norm(), 1e-9 * (1 + x_ref.norm())) << "trial " << trial;
+        // r = H e + w, e+ = (I - K H) e - K w with K = (1 - omega) P+ H^T Rz^-1: its true covariance is bounded
+        // by P+.
+        const Eigen::MatrixXd K = (1 - w) * P_ref * H.transpose() * Rz.inverse();
+        Eigen::MatrixXd A(3, 5);
+        A << Eigen::Matrix3d::Identity() - K * H, -K;
+        EXPECT_GE(min_eigenvalue(u.P - A * J * A.transpose()), -1e-10 * u.P.norm()) << "trial " << trial;
+      }
+      // omega is the grid minimum of the criterion over (0, 1], omega = 1 (the prior) included.
+      double grid_min = value(P);
+      for (int g = 1; g < 2000; ++g) {
+        const double w = g / 2000.0;
+        grid_min = std::min(grid_min, value((w * P.inverse() + (1 - w) * H.transpose() * Rz.inverse() * H).inverse()));
+      }
+      EXPECT_LE(value(u.P), grid_min + 1e-7 * std::abs(grid_min)) << "trial " << trial;
+      EXPECT_LE(value(u.P), value(P)) << "never worse than the prior";
+    }
+  }
+  // A useless observation (noise far above the prior) leaves the estimate as it is.
+  const CiPartialUpdate none = ci_partial_update(Eigen::Vector3d(1, 2, 3), Eigen::Matrix3d::Identity() * 0.01,
+                                                 Eigen::MatrixXd::Identity(2, 3), Eigen::Vector2d(5, 5),
+                                                 Eigen::Matrix2d::Identity() * 1e4, CiCriterion::Trace);
+  EXPECT_EQ(none.omega, 1.0);
+  EXPECT_EQ(none.x, Eigen::VectorXd(Eigen::Vector3d(1, 2, 3)));
+  std::printf("partial CI: the prior was kept in %d of 400 cases\n", kept_prior);
+}
+
 TEST(CovarianceIntersection, ComposedPoseReproducesTheMeasurementAndItsJacobiansAreRight) {
   const auto model = models::make_measurement_model(MeasurementKind::RelativePose);
   const Eigen::VectorXd xa = models::make_pose(1.0, -2.0, 2.9);
@@ -460,20 +515,41 @@ TEST(CiAgent, ObserverOfARelativePoseIsNotUpdatedAndTheTargetImproves) {
   EXPECT_TRUE(b.apply(*out));
   EXPECT_LT(b.P().trace(), Pb0.trace());
   EXPECT_LT((b.x() - xb_true).norm(), 0.05);
-  // A range measurement instead: both a and b are updated (CI-bounded pair update, DIRECT_UPDATE).
-  m.kind = MeasurementKind::Range;
-  const auto rmodel = models::make_measurement_model(m.kind);
-  m.z = rmodel->predict(a.x(), &xb_true);
-  m.R = Eigen::MatrixXd::Identity(1, 1) * 1e-4;
-  const auto lm = b.landmark_message(3, 1);
-  const Eigen::MatrixXd Pb1 = b.P();
-  const auto out2 = a.process(m, *rmodel, &lm);
-  ASSERT_TRUE(out2.has_value());
-  EXPECT_EQ(out2->kind(), msg::CiKind::DIRECT_UPDATE);
-  EXPECT_GT(out2->omega(), 0.0);
-  EXPECT_LT(out2->omega(), 1.0);
-  EXPECT_TRUE(b.apply(*out2));
-  EXPECT_LE(b.P().trace(), Pb1.trace() / (1 - out2->omega()));
+  // A range measurement instead: b is updated by a DIRECT_UPDATE, under both schemes.
+  for (const auto scheme : {CiRelativeScheme::PerRobot, CiRelativeScheme::JointBound}) {
+    CiOptions o;
+    o.relative_scheme = scheme;
+    CiAgent a2({3, uni, a.x(), Eigen::Matrix3d::Identity() * 0.01}, 0, 0.0, o);
+    CiAgent b2({1, uni, b.x(), Eigen::Matrix3d::Identity() * 0.5}, 0, 0.0, o);  // b far less certain than a
+    m.kind = MeasurementKind::Range;
+    const auto rmodel = models::make_measurement_model(m.kind);
+    m.z = rmodel->predict(a2.x(), &xb_true);
+    m.R = Eigen::MatrixXd::Identity(1, 1) * 1e-4;
+    const auto lm = b2.landmark_message(3, 1);
+    const Eigen::MatrixXd Pa1 = a2.P(), Pb1 = b2.P();
+    const auto out2 = a2.process(m, *rmodel, &lm);
+    ASSERT_TRUE(out2.has_value());
+    EXPECT_EQ(out2->kind(), msg::CiKind::DIRECT_UPDATE);
+    EXPECT_GT(out2->omega(), 0.0);
+    EXPECT_LT(out2->omega(), 1.0);
+    EXPECT_TRUE(b2.apply(*out2));
+    if (scheme == CiRelativeScheme::JointBound) {
+      EXPECT_LE(b2.P().trace(), Pb1.trace() / (1 - out2->omega()));
+    } else {
+      // Per robot: trace-optimal partial CI never grows a trace; b (the uncertain one) gains, a keeps its prior
+      // or gains.
+      EXPECT_LT(b2.P().trace(), Pb1.trace());
+      EXPECT_LE(a2.P().trace(), Pa1.trace());
+      // b's result is the partial CI of b's prior with the range, a's uncertainty as noise.
+      const Eigen::VectorXd xb1 = b.x();
+      const Linearization lin = linearize(m, *rmodel, a.x(), &xb1);
+      const Eigen::MatrixXd Rz = lin.R + lin.Ht_a * Pa1 * lin.Ht_a.transpose();
+      const double w = out2->omega();
+      const Eigen::MatrixXd P_ref =
+          (w * Pb1.inverse() + (1 - w) * lin.Ht_b.transpose() * Rz.inverse() * lin.Ht_b).inverse();
+      EXPECT_LT((b2.P() - P_ref).norm(), 1e-9 * P_ref.norm());
+    }
+  }
 }
 
 TEST(DeadReckoning, MatchesTheCentralizedFilterWithoutMeasurements) {

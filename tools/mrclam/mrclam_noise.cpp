@@ -155,6 +155,7 @@ int main(int argc, char** argv) {
       << "  robot_to_robot: true\n"
       << "  initial_sigma: {x: 0.02, y: 0.02, heading_deg: 1.0}\n"
       << "  gate: {enabled: true, probability: " << g(gate_probability) << "}\n"
+      << "  ci: {weight: optimize, criterion: trace, relative_update: per_robot}\n"
       << "estimates:   # what was measured (informational; odometry at W, in m/s and deg/s)\n"
       << "  odometry_window_s: " << g(o.window) << "\n"
       << "  odometry_windows: " << r.odometry.windows << "\n"

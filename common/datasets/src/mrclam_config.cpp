@@ -149,7 +149,7 @@ MrclamConfig parse_mrclam_config(const std::string& text, const std::string& fil
     }
     if (r.has("ci")) {
       const Node ci = r.at("ci");
-      ci.allow_only({"weight", "criterion"});
+      ci.allow_only({"weight", "criterion", "relative_update"});
       if (ci.has("weight")) {
         const Node w = ci.at("weight");
         if (w.raw().IsScalar() && w.raw().Scalar() == "optimize") {
@@ -165,6 +165,12 @@ MrclamConfig parse_mrclam_config(const std::string& text, const std::string& fil
         if (t == "trace") o.ci.criterion = estimation::CiCriterion::Trace;
         else if (t == "determinant") o.ci.criterion = estimation::CiCriterion::Determinant;
         else ci.at("criterion").fail("expected 'trace' or 'determinant', got '" + t + "'");
+      }
+      if (ci.has("relative_update")) {
+        const auto t = ci.at("relative_update").text();
+        if (t == "per_robot") o.ci.relative_scheme = estimation::CiRelativeScheme::PerRobot;
+        else if (t == "joint_bound") o.ci.relative_scheme = estimation::CiRelativeScheme::JointBound;
+        else ci.at("relative_update").fail("expected 'per_robot' or 'joint_bound', got '" + t + "'");
       }
     }
   }

@@ -98,14 +98,29 @@ std::optional<msg::CiMessage> CiAgent::process(const MeasurementSample& measurem
     S = 0.5 * (S + S.transpose());
     if (!gate_.accept(whiten(S, lin.r).mahalanobis2, static_cast<int>(lin.r.size()))) return std::nullopt;
   }
-  const CiPairUpdate u = ci_bounded_update(lin, x_, P_, xb, Pb, options_.criterion, options_.fixed_omega);
-  last_omega_ = u.omega;
-  x_ = u.xa;
-  P_ = 0.5 * (u.Pa + u.Pa.transpose());
   out.kind(msg::CiKind::DIRECT_UPDATE);
-  out.omega(u.omega);
-  out.x(to_std(u.xb));
-  out.P(to_msg(0.5 * (u.Pb + u.Pb.transpose())));
+  if (options_.relative_scheme == CiRelativeScheme::JointBound) {
+    const CiPairUpdate u = ci_bounded_update(lin, x_, P_, xb, Pb, options_.criterion, options_.fixed_omega);
+    last_omega_ = u.omega;
+    x_ = u.xa;
+    P_ = 0.5 * (u.Pa + u.Pa.transpose());
+    out.omega(u.omega);
+    out.x(to_std(u.xb));
+    out.P(to_msg(0.5 * (u.Pb + u.Pb.transpose())));
+    return out;
+  }
+  // PerRobot: both from the priors. r = z - h ~ (dh/dx_a) e_a + (dh/dx_b) e_b + v, dh/dx_a = -H~_a (6).
+  const Eigen::MatrixXd Rz_a = lin.R + lin.Ht_b * Pb * lin.Ht_b.transpose();
+  const Eigen::MatrixXd Rz_b = lin.R + lin.Ht_a * P_ * lin.Ht_a.transpose();
+  const CiPartialUpdate ua = ci_partial_update(x_, P_, -lin.Ht_a, lin.r, Rz_a, options_.criterion, options_.fixed_omega);
+  const CiPartialUpdate ub = ci_partial_update(xb, Pb, lin.Ht_b, lin.r, Rz_b, options_.criterion, options_.fixed_omega);
+  last_omega_ = ua.omega;
+  x_ = ua.x;
+  P_ = ua.P;
+  if (ub.omega == 1.0) return std::nullopt;  // b's estimate stays as it is
+  out.omega(ub.omega);
+  out.x(to_std(ub.x));
+  out.P(to_msg(ub.P));
   return out;
 }
 

@@ -111,6 +111,47 @@ CiPairUpdate ci_bounded_update(const Linearization& lin, const Eigen::VectorXd& 
   return out;
 }
 
+CiPartialUpdate ci_partial_update(const Eigen::VectorXd& x, const Eigen::MatrixXd& P, const Eigen::MatrixXd& H,
+                                  const Eigen::VectorXd& r, const Eigen::MatrixXd& Rz, CiCriterion criterion,
+                                  std::optional<double> fixed_omega) {
+  if (H.cols() != x.size() || H.rows() != r.size() || Rz.rows() != r.size() || Rz.cols() != r.size() ||
+      P.rows() != x.size() || P.cols() != x.size()) {
+    throw std::invalid_argument("ci_partial_update: inconsistent dimensions");
+  }
+  const Eigen::MatrixXd HP = H * P;
+  auto solve = [&](double omega, CiPartialUpdate* out) -> double {
+    const double wp = 1.0 / omega, wz = 1.0 / (1.0 - omega);
+    Eigen::MatrixXd S = wp * HP * H.transpose() + wz * Rz;
+    S = 0.5 * (S + S.transpose());
+    const Whitened w = whiten(S, r);
+    const Eigen::MatrixXd Gamma = wp * HP.transpose() * w.W;  // K = Gamma W^T (common.hpp)
+    Eigen::MatrixXd P_new = wp * P - Gamma * Gamma.transpose();
+    P_new = 0.5 * (P_new + P_new.transpose());
+    const double value = criterion_value(P_new, criterion);
+    if (out) {
+      out->omega = omega;
+      out->x = x + Gamma * w.r_bar;
+      out->P = std::move(P_new);
+    }
+    return value;
+  };
+  CiPartialUpdate out;
+  if (fixed_omega) {
+    if (!(*fixed_omega > 0.0 && *fixed_omega < 1.0)) throw std::invalid_argument("ci_partial_update: omega must be in (0, 1)");
+    solve(*fixed_omega, &out);
+    return out;
+  }
+  constexpr double kEdge = 1e-3;
+  const double omega = minimize_on_interval([&](double w) { return solve(w, nullptr); }, kEdge, 1.0 - kEdge);
+  const double value = solve(omega, &out);
+  if (!(value < criterion_value(P, criterion))) {  // omega = 1: the observation does not improve the estimate
+    out.omega = 1.0;
+    out.x = x;
+    out.P = P;
+  }
+  return out;
+}
+
 Eigen::VectorXd compose_relative_pose(const Eigen::VectorXd& x_a, const Eigen::VectorXd& z, Eigen::MatrixXd* d_d_xa,
                                       Eigen::MatrixXd* d_d_z) {
   using L = models::Pose2Layout;

@@ -41,6 +41,13 @@ void apply_algorithm_options(const nlohmann::json& o, TeamConfig& t) {
       else if (c == "determinant") t.ci.criterion = estimation::CiCriterion::Determinant;
       else throw std::invalid_argument("algorithm_options.ci_criterion: expected 'trace' or 'determinant'");
     }
+    if (o.contains("ci_relative_update")) {
+      const auto& v = o.at("ci_relative_update");
+      const std::string s = v.is_string() ? v.get<std::string>() : "";
+      if (s == "per_robot") t.ci.relative_scheme = estimation::CiRelativeScheme::PerRobot;
+      else if (s == "joint_bound") t.ci.relative_scheme = estimation::CiRelativeScheme::JointBound;
+      else throw std::invalid_argument("algorithm_options.ci_relative_update: expected 'per_robot' or 'joint_bound'");
+    }
     t.ci.gate = t.gate;
   }
 }

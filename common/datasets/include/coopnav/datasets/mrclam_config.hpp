@@ -20,7 +20,9 @@
 //     robots: [1, 2, 3, 4, 5]
 //     initial_sigma: {x: 0.02, y: 0.02, heading_deg: 1.0}
 //     gate: {enabled: true, probability: 0.997}
-//     ci: {weight: optimize, criterion: trace}   # weight: optimize or a number in (0, 1)
+//     ci: {weight: optimize, criterion: trace, relative_update: per_robot}
+//                                     # weight: optimize or a number in (0, 1); relative_update: per_robot or
+//                                     # joint_bound (ci_agent.hpp)
 //   estimates: {...}                  # informational, free form (what the tool measured)
 //
 // Errors are io::ConfigError "<file>:<line>: <key path>: <what>", for bad YAML, a missing or unknown key,

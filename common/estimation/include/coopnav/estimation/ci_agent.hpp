@@ -4,9 +4,18 @@
 //    J_a P^a J_a^T + J_z R J_z^T, and sends it (POSE_ESTIMATE); b fuses it with its own by CI (omega
 //    minimizing trace or det). a itself is not updated: under [25] the observer gains nothing from its own
 //    pose measurements (robot 3 in Fig. 7).
-//  * range, bearing, range+bearing, relative position: a asks b for (x^b, P^b) (landmark-message), does the
-//    CI-bounded EKF update of the pair (C-VIO (26)-(29), covariance_intersection.hpp), keeps its own result
-//    and sends b's (DIRECT_UPDATE), which b adopts.
+//  * range, bearing, range+bearing, relative position: a asks b for (x^b, P^b) (landmark-message), updates
+//    both estimates and sends b's (DIRECT_UPDATE), which b adopts. Two schemes (CiRelativeScheme):
+//    - PerRobot (default): [25]'s CI fusion generalized to partial measurements. Each robot fuses the
+//      measurement with its own estimate by partial-observation CI (ci_partial_update), the other robot's
+//      uncertainty entering as noise: for a, H = -H~_a and Rz = R + H~_b P^b H~_b^T; for b, H = H~_b and
+//      Rz = R + H~_a P^a H~_a^T. "Keep the prior" (omega = 1) is a candidate, so no covariance ever grows by
+//      the criterion; the states the measurement does not see (b's heading under range-bearing) are not inflated
+//      unless that buys more elsewhere.
+//    - JointBound: the CI-bounded EKF update of the pair (C-VIO (26)-(29), ci_bounded_update): the joint
+//      covariance is bounded by diag(P^a/omega, P^b/(1-omega)). Every update inflates both robots' unobserved
+//      directions by 1/omega or 1/(1-omega); with range-bearing only (nothing observes b's heading) the
+//      covariances grow without bound on the MRCLAM data (sigma ~1e3 m after 75 s), so it is kept for comparison.
 //  * absolute measurements: the ordinary EKF update of a alone; no message.
 #pragma once
 
@@ -19,10 +28,14 @@
 
 namespace coopnav::estimation {
 
+/// How a relative measurement other than a relative pose updates the two robots (see the file comment).
+enum class CiRelativeScheme { PerRobot, JointBound };
+
 struct CiOptions {
   CiCriterion criterion = CiCriterion::Trace;
+  CiRelativeScheme relative_scheme = CiRelativeScheme::PerRobot;
   /// If set, this omega is used instead of optimizing (pose fusion: weight of b's own estimate;
-  /// pair update: weight of a).
+  /// PerRobot: weight of each robot's own estimate; JointBound: weight of a).
   std::optional<double> fixed_omega;
   GateOptions gate;
 };

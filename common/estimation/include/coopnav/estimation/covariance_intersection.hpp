@@ -51,6 +51,25 @@ CiPairUpdate ci_bounded_update(const Linearization& lin, const Eigen::VectorXd& 
                                const Eigen::VectorXd& xb, const Eigen::MatrixXd& Pb, CiCriterion criterion,
                                std::optional<double> fixed_omega = std::nullopt);
 
+/// Result of a one-robot CI update (ci_partial_update).
+struct CiPartialUpdate {
+  Eigen::VectorXd x;
+  Eigen::MatrixXd P;
+  double omega = 1.0;  ///< weight of the robot's own estimate; 1 = the measurement was not used
+};
+
+/// CI of a robot's own estimate (x, P) with a partial observation of it whose correlation with (x, P) is unknown
+/// (the partial-observation form of CI, Julier and Uhlmann; [25]'s fusion of a pose estimate, generalized to
+/// measurements of fewer than n components):
+///   P+^-1 = omega P^-1 + (1 - omega) H^T Rz^-1 H,
+/// computed in its EKF form (prior inflated by 1/omega, observation by 1/(1 - omega)):
+///   S = H P H^T / omega + Rz / (1 - omega),  K = (P/omega) H^T S^-1,  x+ = x + K r,  P+ = P/omega - K S K^T.
+/// r ~ H e + noise of covariance Rz, e = truth - x. omega in (0, 1) minimizes trace or log det of P+, and omega = 1
+/// (keep the prior) is one of the candidates, so P+ is never worse than P by the criterion; fixed_omega forces one.
+CiPartialUpdate ci_partial_update(const Eigen::VectorXd& x, const Eigen::MatrixXd& P, const Eigen::MatrixXd& H,
+                                  const Eigen::VectorXd& r, const Eigen::MatrixXd& Rz, CiCriterion criterion,
+                                  std::optional<double> fixed_omega = std::nullopt);
+
 /// Planar pose composition used by [25]: b's pose from a's pose and a relative-pose measurement z = (dx, dy, dphi)
 /// (b in a's frame): p_b = p_a + R(phi_a) [dx, dy], phi_b = wrap(phi_a + dphi). Jacobians d/dx_a (3x3) and d/dz (3x3).
 Eigen::VectorXd compose_relative_pose(const Eigen::VectorXd& x_a, const Eigen::VectorXd& z, Eigen::MatrixXd* d_d_xa,

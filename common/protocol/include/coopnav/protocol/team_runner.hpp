@@ -50,7 +50,7 @@ struct TeamRunResult {
 
 /// The team as the protocol sees it: every robot's id and state size, gate and CI options from the
 /// scenario's algorithm_options (`gate: {enabled, probability}`, `ci_weight: optimize|<number>`,
-/// `ci_criterion: trace|determinant`).
+/// `ci_criterion: trace|determinant`, `ci_relative_update: per_robot|joint_bound`, see ci_agent.hpp).
 TeamConfig team_config(const sim::Simulator& sim);
 /// Reads those options into `team` (throws std::invalid_argument naming the bad option).
 void apply_algorithm_options(const nlohmann::json& options, TeamConfig& team);
