@@ -17,6 +17,12 @@ using Clock = std::chrono::steady_clock;
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
+nlohmann::json gate_by_observer(const estimation::CentralizedEkf& f) {
+  nlohmann::json j = nlohmann::json::object();
+  for (int id : f.robots()) j[std::to_string(id)] = 0;
+  for (const auto& [id, n] : f.gate_rejections_by_observer()) j[std::to_string(id)] = n;
+  return j;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -74,6 +80,7 @@ int main(int argc, char** argv) {
                             {{"messages", s.total_received().messages}, {"bytes", s.total_received().bytes}}},
                            {"rejected_messages", validator.rejected_total()},
                            {"gate_rejections", center.filter().gate_rejections()},
+                           {"gate_rejections_by_observer", gate_by_observer(center.filter())},
                            {"wall_time_s", std::chrono::duration<double>(Clock::now() - wall_start).count()}});
     spdlog::info("fusion center: finished at step {}", center.step());
     return 0;

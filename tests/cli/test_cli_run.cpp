@@ -157,6 +157,17 @@ TEST(CliRun, MrclamDatasetOverDdsImdclEqualsCentralized) {
     EXPECT_EQ(rows, 1001) << id;
     EXPECT_LE(worst, 1e-9) << "robot " << id;
   }
+  // Gate rejections per robot: counted by the fusion center (centralized) and by each interim master (IMDCL),
+  // two independent tallies of the same decisions since the filters are equal.
+  const auto gi = load(out / "imdcl" / "summary.json").at("gate_rejections_by_robot");
+  const auto gc = load(out / "centralized" / "summary.json").at("gate_rejections_by_robot");
+  long total = 0;
+  for (int id = 1; id <= 5; ++id) {
+    const auto key = std::to_string(id);
+    EXPECT_EQ(gi.at(key).get<long>(), gc.at(key).get<long>()) << "robot " << id;
+    total += gc.at(key).get<long>();
+  }
+  std::printf("gate rejections in the window: %ld (%s)\n", total, gc.dump().c_str());
   const auto imdcl = load(out / "imdcl" / "summary.json").at("metrics").at("robots");
   const auto dr = load(out / "dead_reckoning" / "summary.json").at("metrics").at("robots");
   for (const auto& [id, m] : imdcl.items()) {

@@ -171,9 +171,22 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
     bytes += t["sent_total"]["bytes"].get<double>();
     ++agents;
   }
+  nlohmann::json center_traffic;
   if (spec.fusion_center) {
-    const auto t = read_json(dir / "fusion_center" / "traffic.json");
-    if (!t.is_null()) summary["traffic"]["fusion_center"] = t;
+    center_traffic = read_json(dir / "fusion_center" / "traffic.json");
+    if (!center_traffic.is_null()) summary["traffic"]["fusion_center"] = center_traffic;
+  }
+  // Chi-square gate rejections per measuring robot: counted by the fusion center in the centralized mode, by
+  // each agent (as interim master, or as CI pose-estimate fuser) otherwise.
+  for (int id : source.robot_ids()) {
+    const auto key = std::to_string(id);
+    long gated = -1;
+    if (center_traffic.is_object() && center_traffic.contains("gate_rejections_by_observer")) {
+      gated = center_traffic["gate_rejections_by_observer"].value(key, 0L);
+    } else if (summary["traffic"].contains("agent_" + key)) {
+      gated = summary["traffic"]["agent_" + key].value("gate_rejections", 0L);
+    }
+    if (gated >= 0) summary["gate_rejections_by_robot"][key] = gated;
   }
   if (agents > 0) {
     summary["traffic_per_agent"] = {{"messages", msgs / agents},
@@ -205,9 +218,9 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
 void print_comparison(const std::vector<nlohmann::json>& summaries) {
   // NEES per step inside the chi-square(3) 95 % interval: the single-run consistency figure (the
   // time-averaged NEES of one run has bounds too tight to mean much, its steps being correlated).
-  std::printf("\n%-13s %5s %11s %14s %8s %13s %11s %12s %8s\n", "algorithm", "robot", "pos RMSE m",
-              "head RMSE deg", "ANEES", "NEES in 95%", "msgs/agent", "bytes/agent", "wall s");
-  std::printf("%s\n", std::string(104, '-').c_str());
+  std::printf("\n%-13s %5s %11s %14s %8s %13s %6s %11s %12s %8s\n", "algorithm", "robot", "pos RMSE m",
+              "head RMSE deg", "ANEES", "NEES in 95%", "gated", "msgs/agent", "bytes/agent", "wall s");
+  std::printf("%s\n", std::string(111, '-').c_str());
   for (const auto& s : summaries) {
     if (!s.contains("metrics")) {
       std::printf("%-13s (failed)\n", s.value("algorithm", "?").c_str());
@@ -220,10 +233,11 @@ void print_comparison(const std::vector<nlohmann::json>& summaries) {
         msgs = s["traffic"][key]["sent_total"]["messages"].get<double>();
         bytes = s["traffic"][key]["sent_total"]["bytes"].get<double>();
       }
-      std::printf("%-13s %5s %11.3f %14.3f %8.2f %12.1f%% %11.0f %12.0f %8.2f\n",
+      const long gated = s.contains("gate_rejections_by_robot") ? s["gate_rejections_by_robot"].value(id, 0L) : 0L;
+      std::printf("%-13s %5s %11.3f %14.3f %8.2f %12.1f%% %6ld %11.0f %12.0f %8.2f\n",
                   s["algorithm"].get<std::string>().c_str(), id.c_str(), m["position_rmse_m"].get<double>(),
                   m["heading_rmse_deg"].get<double>(), m["anees"].get<double>(),
-                  100.0 * m["nees_inside_fraction"].get<double>(), msgs, bytes, s["wall_time_s"].get<double>());
+                  100.0 * m["nees_inside_fraction"].get<double>(), gated, msgs, bytes, s["wall_time_s"].get<double>());
     }
   }
   std::printf("\n");

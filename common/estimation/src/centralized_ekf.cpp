@@ -111,7 +111,10 @@ bool CentralizedEkf::update(const MeasurementSample& measurement, const Measurem
   S = 0.5 * (S + S.transpose());
 
   const Whitened w = whiten(S, lin.r);
-  if (!gate_.accept(w.mahalanobis2, static_cast<int>(lin.r.size()))) return false;
+  if (!gate_.accept(w.mahalanobis2, static_cast<int>(lin.r.size()))) {
+    ++rejected_by_observer_[measurement.observer];
+    return false;
+  }
 
   // (19) K_i = PHt_i S^-1 = (PHt_i W) W^T. With Gamma := PHt W:
   // (18a) x^i+ = x^i- + K_i r = x^i- + Gamma_i r_bar;

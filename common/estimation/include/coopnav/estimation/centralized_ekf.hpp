@@ -6,6 +6,7 @@
 // ascending id order; each robot's block is named once (RobotBlock) and reached through accessors.
 #pragma once
 
+#include <map>
 #include <vector>
 
 #include "coopnav/estimation/common.hpp"
@@ -42,6 +43,8 @@ public:
   const Eigen::VectorXd& joint_x() const { return x_; }
   const Eigen::MatrixXd& joint_P() const { return P_; }
   long gate_rejections() const { return gate_.rejections(); }
+  /// Gate rejections by the measuring robot (the observer), for per-robot summaries.
+  const std::map<int, long>& gate_rejections_by_observer() const { return rejected_by_observer_; }
 
 private:
   struct RobotBlock {
@@ -59,6 +62,7 @@ private:
   Eigen::VectorXd x_;
   Eigen::MatrixXd P_;
   Gate gate_;
+  std::map<int, long> rejected_by_observer_;
 };
 
 }  // namespace coopnav::estimation
