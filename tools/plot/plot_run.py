@@ -49,7 +49,11 @@ def main():
         try:
             with open(summary_path) as f:
                 s = json.load(f)
-            title = f"{s.get('scenario', {}).get('name', title) if isinstance(s.get('scenario'), dict) else title}"
+            sc = s.get("scenario")
+            if isinstance(sc, dict):
+                title = sc.get("name", title)
+            elif isinstance(sc, str) and sc:
+                title = sc
             if s.get("algorithm"):
                 title += f", {s['algorithm']}"
         except (ValueError, OSError):
