@@ -17,6 +17,7 @@ set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "-fsanitize=address,undefined" CACHE STRI
 
 option(COOPNAV_BUILD_TESTS "Build the tests" ON)
 option(COOPNAV_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(COOPNAV_BUILD_FUZZERS "Build only the libFuzzer targets in fuzz/ (clang; see deploy/fuzz.sh)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fastcdr REQUIRED)
@@ -32,6 +33,16 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # Warnings for our own code only (generated IDL code is compiled without them).
 set(COOPNAV_WARNINGS -Wall -Wextra)
+
+if(COOPNAV_BUILD_FUZZERS)
+  # A build of its own (deploy/fuzz.sh): every file instrumented for libFuzzer, ASan and UBSan (UB aborts).
+  add_compile_options(-g -O1 -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(idl)
+  add_subdirectory(fuzz)
+  return()
+endif()
 
 add_subdirectory(idl)
 add_subdirectory(common)

@@ -4,7 +4,7 @@ TYPE  ?= Release
 JOBS  ?= $(shell nproc)
 CTEST_ARGS ?=
 
-.PHONY: all deps configure build test demo bench sanitize clean
+.PHONY: all deps configure build test demo bench sanitize fuzz clean
 
 all: build
 
@@ -30,5 +30,10 @@ bench: build
 sanitize:
 	@$(MAKE) test BUILD=build-sanitize TYPE=Sanitize
 
+# libFuzzer targets (clang, own build dir build-fuzz): FUZZ_TIME seconds per target. `make test` runs 20 s each.
+FUZZ_TIME ?= 600
+fuzz: deps
+	@bash deploy/fuzz.sh --time $(FUZZ_TIME) --build build-fuzz
+
 clean:
-	rm -rf $(BUILD) build-sanitize
+	rm -rf $(BUILD) build-sanitize build-fuzz

@@ -5,6 +5,7 @@ set(IDL_FILES Common Localization Runtime Vio Graph)
 set(GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${GEN_DIR})
 set(GEN_SOURCES)
+set(GEN_ALL)
 foreach(name ${IDL_FILES})
   set(outs ${GEN_DIR}/${name}.h ${GEN_DIR}/${name}.cxx
            ${GEN_DIR}/${name}PubSubTypes.h ${GEN_DIR}/${name}PubSubTypes.cxx)
@@ -15,7 +16,14 @@ foreach(name ${IDL_FILES})
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
     COMMENT "fastddsgen ${name}.idl")
   list(APPEND GEN_SOURCES ${GEN_DIR}/${name}.cxx ${GEN_DIR}/${name}PubSubTypes.cxx)
+  list(APPEND GEN_ALL ${outs})
 endforeach()
+add_custom_target(coopnav_idl_generated DEPENDS ${GEN_ALL})
+set(COOPNAV_IDL_GEN_DIR ${GEN_DIR} PARENT_SCOPE)
+set(COOPNAV_IDL_SOURCES ${GEN_SOURCES} PARENT_SCOPE)
+if(COOPNAV_BUILD_FUZZERS)
+  return()  # fuzz/ builds the types itself
+endif()
 
 add_library(coopnav_msgs STATIC ${GEN_SOURCES})
 target_include_directories(coopnav_msgs SYSTEM PUBLIC ${GEN_DIR})
