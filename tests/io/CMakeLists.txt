@@ -1,4 +1,4 @@
 coopnav_add_gtest(NAME test_io_scenario
-  SOURCES test_scenario.cpp test_scenario_errors.cpp
+  SOURCES test_scenario.cpp test_scenario_errors.cpp test_fuzz_regressions.cpp
   LIBS coopnav_io coopnav_models)
 coopnav_add_gtest(NAME test_io_results SOURCES test_results.cpp LIBS coopnav_io)

@@ -88,6 +88,7 @@ constexpr double kBig = 1e9;
 }  // namespace
 
 MrclamConfig parse_mrclam_config(const std::string& text, const std::string& file_name) {
+  io::check_yaml_characters(text, file_name);
   YAML::Node root;
   try {
     root = YAML::Load(text);

@@ -73,7 +73,9 @@ void write_json_atomic(const std::filesystem::path& path, const nlohmann::json& 
   {
     std::ofstream f(tmp);
     if (!f) throw std::runtime_error("cannot write " + tmp);
-    f << j.dump(2) << "\n";
+    // Strings from user files (scenario names, options) might not be valid UTF-8: replace such bytes (U+FFFD)
+    // rather than throw after a whole run (nlohmann's default).
+    f << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     if (!f) throw std::runtime_error("write failed: " + tmp);
   }
   std::filesystem::rename(tmp, path);

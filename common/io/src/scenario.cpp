@@ -540,7 +540,57 @@ private:
   Scenario s_;
 };
 
+}  // namespace
+
+void check_yaml_characters(const std::string& text, const std::string& file_name) {
+  int line = 1;
+  std::size_t line_start = 0;
+  const auto fail = [&](std::size_t i, const std::string& what) {
+    std::ostringstream os;
+    os << "column " << (i - line_start + 1) << ": " << what << " (YAML allows UTF-8 text of printable characters)";
+    throw ConfigError(file_name, "", line, os.str());
+  };
+  const auto byte = [](unsigned char b) {
+    std::ostringstream os;
+    os << "0x" << std::hex << static_cast<int>(b);
+    return os.str();
+  };
+  for (std::size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x80) {
+      if (c == '\n') {
+        ++line;
+        line_start = i + 1;
+      } else if ((c < 0x20 && c != '\t' && c != '\r') || c == 0x7f) {
+        fail(i, "control character " + byte(c));
+      }
+      ++i;
+      continue;
+    }
+    // A UTF-8 sequence: 2, 3 or 4 bytes, no overlong form, no surrogate, at most U+10FFFF.
+    const int n = c >= 0xf0 ? 4 : c >= 0xe0 ? 3 : c >= 0xc0 ? 2 : 0;
+    if (n == 0 || c > 0xf4 || i + n > text.size()) fail(i, "invalid UTF-8 byte " + byte(c));
+    std::uint32_t cp = c & (0x7f >> n);
+    for (int k = 1; k < n; ++k) {
+      const auto t = static_cast<unsigned char>(text[i + k]);
+      if ((t & 0xc0) != 0x80) fail(i, "invalid UTF-8 sequence at byte " + byte(c));
+      cp = (cp << 6) | (t & 0x3f);
+    }
+    const std::uint32_t min = n == 2 ? 0x80 : n == 3 ? 0x800 : 0x10000;
+    if (cp < min || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff)) fail(i, "invalid UTF-8 sequence");
+    if ((cp >= 0x80 && cp <= 0x9f && cp != 0x85) || cp == 0xfffe || cp == 0xffff) {
+      std::ostringstream os;
+      os << "non-printable character U+" << std::hex << std::uppercase << cp;
+      fail(i, os.str());
+    }
+    i += n;
+  }
+}
+
+namespace {
+
 Scenario parse_root(const std::string& text, const std::string& file_name) {
+  check_yaml_characters(text, file_name);
   YAML::Node root;
   try {
     root = YAML::Load(text);

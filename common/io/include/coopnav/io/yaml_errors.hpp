@@ -25,4 +25,9 @@ private:
   std::string detail_;
 };
 
+/// YAML text must be UTF-8 of printable characters (YAML 1.2, sections 5.1-5.2). yaml-cpp does not check
+/// this and passes e.g. control bytes in keys on into strings that later break JSON output (found by
+/// fuzz/fuzz_scenario.cpp). Throws ConfigError "<file>:<line>: column <c>: <what>" on the first bad character.
+void check_yaml_characters(const std::string& text, const std::string& file_name);
+
 }  // namespace coopnav::io
