@@ -18,14 +18,24 @@ struct Case {
   const char* algorithm;
   const char* profile;
   int offset;
+  bool secure = false;  ///< DDS Security: authentication, encryption, access control (deploy/make_security.sh)
 };
 
 void run_case(const Case& c) {
   const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) /
                                     (std::string("mp_") + c.scenario + "_" + c.algorithm + "_" + c.profile);
   std::filesystem::remove_all(out);
-  const auto spec = test::team_spec(c.scenario, c.algorithm, c.profile, out, test::private_domain(c.offset));
+  auto spec = test::team_spec(c.scenario, c.algorithm, c.profile, out, test::private_domain(c.offset));
   const sim::Simulator sim(io::load_scenario(test::scenario_path(c.scenario)));
+  if (c.secure) {
+    if (std::system("command -v openssl > /dev/null 2>&1") != 0) GTEST_SKIP() << "openssl not installed";
+    const auto dir = out / "security";
+    const std::string cmd = "bash " + std::string(COOPNAV_SOURCE_DIR) + "/deploy/make_security.sh " + dir.string() +
+                            " --agents " + std::to_string(sim.robot_ids().back()) + " > /dev/null";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    spec.extra_agent_args = {"--dds-security", dir.string()};
+    spec.center_args = {"--dds-security", dir.string()};
+  }
   const auto result = process::launch_team(spec, sim.num_steps());
   ASSERT_TRUE(result.ok()) << test::failure_report(result, out);
 
@@ -46,9 +56,9 @@ void run_case(const Case& c) {
   }
   EXPECT_LE(worst_x, 1e-9);
   EXPECT_LE(worst_P, 1e-9);
-  std::printf("[figure] %s %s %s: %zu processes, %zu robot-steps equal to in-process (max rel dev x %.1e, P %.1e), "
+  std::printf("[figure] %s %s %s%s: %zu processes, %zu robot-steps equal to in-process (max rel dev x %.1e, P %.1e), "
               "wall %.2f s\n",
-              c.scenario, c.algorithm, c.profile, result.processes.size(), rows, worst_x, worst_P, result.wall_s);
+              c.scenario, c.algorithm, c.profile, c.secure ? " +DDS Security" : "", result.processes.size(), rows, worst_x, worst_P, result.wall_s);
 }
 
 class MultiProcess : public ::testing::TestWithParam<Case> {};
@@ -72,9 +82,13 @@ INSTANTIATE_TEST_SUITE_P(
                       // QoS profiles, chosen by flag only
                       Case{"random_8robots.yaml", "imdcl", "udp_loopback", 13},
                       Case{"random_8robots.yaml", "imdcl", "best_effort", 14},
-                      Case{"random_8robots.yaml", "centralized", "udp_loopback", 15}),
+                      Case{"random_8robots.yaml", "centralized", "udp_loopback", 15},
+                      // DDS Security: PKI-DH authentication, AES-GCM encryption, permissions
+                      Case{"random_8robots.yaml", "imdcl", "udp_loopback", 16, true},
+                      Case{"kia_fig3.yaml", "centralized", "udp_loopback", 17, true}),
     [](const auto& info) {
-      std::string s = std::string(info.param.scenario) + "_" + info.param.algorithm + "_" + info.param.profile;
+      std::string s = std::string(info.param.scenario) + "_" + info.param.algorithm + "_" + info.param.profile +
+                      (info.param.secure ? "_secure" : "");
       for (auto& ch : s) {
         if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
       }
@@ -212,12 +226,13 @@ TEST(MultiProcessFaults, RoguePublisherIsRejectedAndChangesNothing) {
   auto spec = test::team_spec("random_8robots.yaml", "imdcl", "default", out, domain);
   const sim::Simulator sim(io::load_scenario(spec.scenario));
   // The rogue attacks for the whole run: malformed messages of every class on every topic.
-  const std::string rogue = std::string(COOPNAV_BINARY_DIR) + "/bin/coopnav-rogue";
-  const std::string cmd = rogue + " --qos " + test::qos("default") + " --domain " + std::to_string(domain) +
-                          " --duration 6 > " + (std::filesystem::path(::testing::TempDir()) / "rogue.log").string() +
-                          " 2>&1 &";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  // It is this test's child: waited for below (killed if the test ends early), so it never outlives the test.
+  test::ChildProcess rogue({std::string(COOPNAV_BINARY_DIR) + "/bin/coopnav-rogue", "--qos", test::qos("default"),
+                            "--domain", std::to_string(domain), "--duration", "6"},
+                           std::filesystem::path(::testing::TempDir()) / "rogue.log");
+  ASSERT_TRUE(rogue.started()) << "cannot start coopnav-rogue";
   const auto result = process::launch_team(spec, sim.num_steps());
+  EXPECT_EQ(rogue.wait(std::chrono::seconds(30)), 0) << "coopnav-rogue did not end cleanly within 30 s";
   ASSERT_TRUE(result.ok()) << test::failure_report(result, out);
   const auto reference = protocol::run_team_in_process(sim, protocol::Algorithm::Imdcl, 0, protocol::team_config(sim));
   double worst = 0;

@@ -8,3 +8,6 @@ coopnav_add_gtest(NAME transport_multiprocess_test
   SOURCES dds_multiprocess_test.cpp
   LIBS coopnav_transport LABELS dds multiprocess TIMEOUT 200 LOCK dds)
 add_dependencies(transport_multiprocess_test coopnav-dds-probe)
+coopnav_add_gtest(NAME transport_security_test
+  SOURCES dds_security_test.cpp
+  LIBS coopnav_transport LABELS dds security TIMEOUT 200 LOCK dds)

@@ -37,6 +37,7 @@ struct RunOptions {
   int timeout_s = 1800;
   std::string log_level = "warn";
   std::string netns;  ///< run every agent in its own network namespace PREFIX-a<id> (root)
+  std::string security;  ///< DDS Security material (deploy/make_security.sh DIR) for every process
 };
 
 std::string netns_script() { return std::string(COOPNAV_SOURCE_DIR) + "/deploy/netns.sh"; }
@@ -140,6 +141,11 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
     spec.center_prefix = {"ip", "netns", "exec", namespaces->name(0)};
     spec.center_args = {"--dds-interface", namespaces->address(0), "--dds-peers", peers};
   }
+  if (!o.security.empty()) {
+    const std::string abs = std::filesystem::absolute(o.security).string();
+    spec.extra_agent_args.insert(spec.extra_agent_args.end(), {"--dds-security", abs});
+    spec.center_args.insert(spec.center_args.end(), {"--dds-security", abs});
+  }
   const long steps = source.num_steps();
   const auto result = process::launch_team(spec, steps, [&](long k, long total) {
     progress_bar(algorithm_name, k, total);
@@ -153,6 +159,7 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
   summary["algorithm"] = algorithm_name;
   summary["qos"] = spec.qos.empty() ? "default" : spec.qos;
   if (!o.netns.empty()) summary["network_namespaces"] = o.netns;
+  if (!o.security.empty()) summary["dds_security"] = std::filesystem::absolute(o.security).string();
   summary["run"] = o.source.run;
   summary["steps"] = steps;
   summary["wall_time_s"] = result.wall_s;
@@ -253,6 +260,10 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--timeout", o->timeout_s, "kill everything after this many seconds");
   cmd->add_option("--agent-log-level", o->log_level, "log level of the processes");
   cmd->add_flag("!--no-plots", o->plots, "skip the plots");
+  cmd->add_option("--dds-security", o->security,
+                  "DDS Security material made by deploy/make_security.sh DIR: every process authenticates "
+                  "(PKI-DH), encrypts (AES-GCM) and is access-controlled; use a UDP profile, e.g. --qos "
+                  "configs/qos/profiles.xml:udp_loopback");
   cmd->add_option("--netns", o->netns,
                   "run every process in its own network namespace PREFIX-a<id>, joined by a bridge in "
                   "PREFIX-br (root; profile 'namespace' unless --qos says otherwise); deleted afterwards");

@@ -16,6 +16,9 @@ void add_dds_options(CLI::App& app, DdsCliOptions& o) {
                  "drop this % of outgoing RTPS messages (Fast DDS test transport, deterministic; UDP profiles)")
       ->check(CLI::Range(0.0, 100.0));
   app.add_option("--dds-loss-seed", o.loss_seed, "seed of the drop sequence (default: the participant id)");
+  app.add_option("--dds-security", o.security_dir,
+                 "DDS Security material (deploy/make_security.sh DIR): PKI-DH authentication, AES-GCM encryption, "
+                 "access control; the identity is DIR/<participant name>/");
 }
 
 transport::DdsConfig dds_config(const DdsCliOptions& o, int participant_id, const std::string& name) {
@@ -26,6 +29,7 @@ transport::DdsConfig dds_config(const DdsCliOptions& o, int participant_id, cons
   c.interface_address = o.interface_address;
   c.peers = o.peers;
   c.loss_percent = o.loss_percent;
+  c.security_dir = o.security_dir;
   c.loss_seed = o.loss_seed != 0 ? o.loss_seed : static_cast<std::uint64_t>(participant_id + 1000);
   return c;
 }

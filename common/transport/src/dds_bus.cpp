@@ -160,7 +160,11 @@ bool carries_spdp(const rtps::CDRMessage_t& m) {
   return false;
 }
 
-void install_loss(const std::shared_ptr<LossInjector>& loss, dds::DomainParticipantQos& qos, int domain) {
+// Replaces every UDPv4 transport by Fast DDS' test transport, which drops what `loss` says (if any) and
+// shows every outgoing message to `tap` (if any).
+void install_test_transport(const std::shared_ptr<LossInjector>& loss,
+                            const std::function<void(const unsigned char*, std::size_t)>& tap,
+                            dds::DomainParticipantQos& qos, int domain) {
   // The test transport probes a peer given without a port on 4 participant ports only, whatever the
   // profile says: list the metatraffic ports of participant ids 0..119 explicitly (RTPS port mapping
   // 7400 + 250 domain + 10 + 2 id).
@@ -187,9 +191,39 @@ void install_loss(const std::shared_ptr<LossInjector>& loss, dds::DomainParticip
     test->sendBufferSize = udp->sendBufferSize;
     test->receiveBufferSize = udp->receiveBufferSize;
     test->TTL = udp->TTL;
-    test->messages_filter_ = [loss](rtps::CDRMessage_t& m) { return !carries_spdp(m) && loss->drop(); };
+    test->messages_filter_ = [loss, tap](rtps::CDRMessage_t& m) {
+      if (tap) tap(m.buffer, m.length);
+      return loss && !carries_spdp(m) && loss->drop();
+    };
     t = test;
   }
+}
+
+// DDS Security: the builtin plugins and this participant's files (see DdsConfig::security_dir).
+void apply_security(const DdsConfig& config, dds::DomainParticipantQos& qos) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::absolute(config.security_dir);
+  const std::string identity = config.security_identity.empty() ? config.participant_name : config.security_identity;
+  const fs::path ca = dir / "ca" / "cert.pem", governance = dir / "governance.p7s";
+  const fs::path cert = dir / identity / "cert.pem", key = dir / identity / "key.pem",
+                 permissions = dir / identity / "permissions.p7s";
+  for (const auto& f : {ca, governance, cert, key, permissions}) {
+    if (!fs::exists(f)) {
+      throw std::runtime_error("DDS Security: " + f.string() + " not found (identity '" + identity +
+                               "'; make the material with deploy/make_security.sh " + dir.string() + ")");
+    }
+  }
+  auto& props = qos.properties().properties();
+  const auto file = [](const fs::path& p) { return "file://" + p.string(); };
+  props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file(ca));
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", file(cert));
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file(key));
+  props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", file(ca));
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file(governance));
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", file(permissions));
+  props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
 }
 
 }  // namespace
@@ -328,15 +362,19 @@ DdsBus::DdsBus(const DdsConfig& config) : impl_(std::make_unique<Impl>()) {
   if (!config.interface_address.empty() || !config.peers.empty()) {
     apply_address_overrides(config, qos);
   }
-  if (config.loss_percent > 0) {
-    impl_->loss = std::make_shared<LossInjector>(config.loss_seed, config.loss_percent);
-    install_loss(impl_->loss, qos, config.domain_id);
-  }
+  if (config.loss_percent > 0) impl_->loss = std::make_shared<LossInjector>(config.loss_seed, config.loss_percent);
+  if (impl_->loss || config.wire_tap) install_test_transport(impl_->loss, config.wire_tap, qos, config.domain_id);
   if (config.participant_id >= 0) qos.wire_protocol().participant_id = config.participant_id;
   qos.name(config.participant_name);
+  if (!config.security_dir.empty()) apply_security(config, qos);
   impl_->participant = factory->create_participant(
       config.domain_id, qos, impl_.get(), dds::StatusMask::none());
-  if (!impl_->participant) throw std::runtime_error(where + ": cannot create the participant");
+  if (!impl_->participant) {
+    throw std::runtime_error(where + ": cannot create the participant" +
+                             (config.security_dir.empty() ? std::string()
+                                                          : " (DDS Security material in " + config.security_dir +
+                                                                " rejected: see the Fast DDS log)"));
+  }
   impl_->publisher = impl_->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   impl_->subscriber = impl_->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (!impl_->publisher || !impl_->subscriber) {
@@ -359,7 +397,10 @@ void DdsBus::prepare_raw(const TopicInfo& info) {
   auto& t = impl_->endpoints(info);
   if (!t.writer) {
     t.writer = impl_->publisher->create_datawriter_with_profile(t.topic, impl_->config.profile + "_writer");
-    if (!t.writer) throw std::runtime_error("cannot create writer for " + std::string(info.name));
+    if (!t.writer) {
+      throw std::runtime_error("cannot create writer for " + std::string(info.name) +
+                               (impl_->config.security_dir.empty() ? "" : " (not permitted by its DDS Security permissions?)"));
+    }
   }
 }
 
@@ -400,7 +441,10 @@ void DdsBus::subscribe_raw(const TopicInfo& info, RawCallback callback) {
     t.listener = std::make_unique<Impl::ReaderListener>(impl_.get(), &info);
     t.reader = impl_->subscriber->create_datareader_with_profile(
         t.topic, impl_->config.profile + "_reader", t.listener.get(), dds::StatusMask::data_available());
-    if (!t.reader) throw std::runtime_error("cannot create reader for " + std::string(info.name));
+    if (!t.reader) {
+      throw std::runtime_error("cannot create reader for " + std::string(info.name) +
+                               (impl_->config.security_dir.empty() ? "" : " (not permitted by its DDS Security permissions?)"));
+    }
   }
 }
 

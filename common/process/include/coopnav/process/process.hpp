@@ -21,6 +21,7 @@ struct DdsCliOptions {
   std::vector<std::string> peers;  ///< --dds-peers
   double loss_percent = 0.0;       ///< --dds-loss (Fast DDS test transport, deterministic)
   std::uint64_t loss_seed = 0;     ///< --dds-loss-seed (default: the participant id)
+  std::string security_dir;        ///< --dds-security (deploy/make_security.sh): authentication, encryption, access control
 };
 
 /// --qos, --domain, --dds-interface, --dds-peers.

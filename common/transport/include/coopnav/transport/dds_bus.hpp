@@ -9,6 +9,7 @@
 
 #include <map>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 #include <optional>
@@ -37,6 +38,18 @@ struct DdsConfig {
   /// with `loss_seed`. 0: off. UDP only, so use a UDP-only profile (udp_loopback, best_effort_udp, namespace).
   double loss_percent = 0.0;
   std::uint64_t loss_seed = 1;
+  /// DDS Security (deploy/make_security.sh OUT_DIR): when set, the participant authenticates with the builtin
+  /// plugins DDS:Auth:PKI-DH, DDS:Access:Permissions and DDS:Crypto:AES-GCM-GMAC, using
+  /// DIR/ca/cert.pem (identity and permissions CA), DIR/governance.p7s and its own identity
+  /// DIR/<identity>/{cert.pem,key.pem,permissions.p7s}. The properties are per participant, so they are set
+  /// here rather than in the XML profile; any profile works (use a UDP one: data sharing bypasses security).
+  std::string security_dir;
+  /// The identity's folder name in security_dir; empty: participant_name.
+  std::string security_identity;
+  /// Test hook: sees every outgoing RTPS message (bytes as they go on the wire, after DDS Security's
+  /// encryption) of every UDPv4 transport (Fast DDS' test_UDPv4 transport replaces them, as for the loss
+  /// injection). Called on transport threads. Tests use it to check that payloads are encrypted.
+  std::function<void(const unsigned char* data, std::size_t size)> wire_tap;
   /// Extra transport added in code (e.g. Fast DDS' test_UDPv4 transport for fault injection);
   /// type-erased std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface>.
   std::shared_ptr<void> extra_transport;
