@@ -26,16 +26,26 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The material is made once per test program (about 1 s of openssl).
+// The material is made once per test program (about 1 s of openssl) and deleted at its exit (it holds keys).
+struct Material {
+  std::string dir;
+  ~Material() {
+    if (dir.empty()) return;
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+    fs::remove(dir + ".log", ec);
+  }
+};
+
 const std::string& material() {
-  static const std::string dir = [] {
+  static const Material m{[] {
     const fs::path d = fs::path(::testing::TempDir()) / ("coopnav_security_" + std::to_string(::getpid()));
     fs::remove_all(d);
     const std::string cmd = "bash " + std::string(COOPNAV_SOURCE_DIR) + "/deploy/make_security.sh " + d.string() +
                             " --agents 2 --test-material > " + d.string() + ".log 2>&1";
     return std::system(cmd.c_str()) == 0 ? d.string() : std::string();
-  }();
-  return dir;
+  }()};
+  return m.dir;
 }
 
 // Participants of one process would otherwise hand samples over in memory (Fast DDS intraprocess delivery),
