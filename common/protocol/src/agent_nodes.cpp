@@ -255,8 +255,12 @@ private:
       }
       it = leaving_.erase(it);
     }
+    const auto& announced = announced_[step_];
+    // Called on every Heartbeat: a count first, so that a team of N does not pay N lookups per
+    // Heartbeat (N^2 per agent and step). announced may hold members since dropped, never fewer.
+    if (announced.size() < live_.size()) return;
     for (int m : live_) {
-      if (!announced_[step_].count(m)) return;
+      if (!announced.count(m)) return;
     }
     offsets_.clear();
     long total = 0;

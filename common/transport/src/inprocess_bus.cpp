@@ -76,13 +76,23 @@ void InProcessBus::subscribe_raw(const TopicInfo& topic, RawCallback callback) {
 
 std::size_t InProcessBus::poll(std::chrono::milliseconds /*timeout: never blocks*/) {
   std::size_t n = 0;
+  // Runs of one topic are the rule (a team's Heartbeats): look the counter and callbacks up once per
+  // run, not per sample (the counter lookup built a std::string each time). Map nodes never move.
+  const TopicInfo* topic = nullptr;
+  TrafficCounter* rec = nullptr;
+  decltype(callbacks_)::iterator it;
   while (!inbox_.empty()) {
     Pending p = std::move(inbox_.front());
     inbox_.pop_front();
-    auto& rec = stats_.received[std::string(p.topic->name)];
-    rec.messages += 1;
-    rec.bytes += p.bytes;
-    auto it = callbacks_.find(p.topic->name);
+    if (p.topic != topic) {
+      topic = p.topic;
+      rec = &stats_.received[std::string(topic->name)];
+      it = callbacks_.find(topic->name);
+    } else if (it == callbacks_.end()) {
+      it = callbacks_.find(topic->name);  // a callback may have subscribed to it meanwhile
+    }
+    rec->messages += 1;
+    rec->bytes += p.bytes;
     if (it != callbacks_.end()) {
       // Index loop: a callback may subscribe more callbacks to this topic.
       for (std::size_t i = 0; i < it->second.size(); ++i) it->second[i](p.sample.get());

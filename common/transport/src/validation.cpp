@@ -38,41 +38,58 @@ bool is_relative(msg::MeasurementKind k) {
          k == msg::BEARING || k == msg::RANGE_BEARING;
 }
 
+// The name of a checked field, spelled out only when a check fails: an Alg. 3 message carries N entries
+// and every receiver checks each, so building "Gamma[17]" eagerly cost more than the checks themselves.
+class Name {
+public:
+  Name(const char* text) : text_(text) {}                     // NOLINT: implicit on purpose
+  Name(const std::string& text) : text_(text.c_str()) {}      // NOLINT: used within the call only
+  Name(const char* base, std::size_t index) : text_(base), index_(index), indexed_(true) {}
+  std::string str() const {
+    return indexed_ ? std::string(text_) + "[" + std::to_string(index_) + "]" : std::string(text_);
+  }
+
+private:
+  const char* text_;
+  std::size_t index_ = 0;
+  bool indexed_ = false;
+};
+
 // Size and finiteness checks, shared by every message type. rows/cols < 0: any size.
 class Checker {
 public:
   explicit Checker(const ValidationLimits& l) : limits_(l) {}
 
-  R vector(const std::vector<double>& v, long expected, const std::string& name) const {
+  R vector(const std::vector<double>& v, long expected, const Name& name) const {
     if (v.size() > limits_.max_sequence_length) {
-      return fail(reject::kOversized, name + " has " + std::to_string(v.size()) + " values");
+      return fail(reject::kOversized, name.str() + " has " + std::to_string(v.size()) + " values");
     }
     if (expected >= 0 && static_cast<long>(v.size()) != expected) {
-      return fail(reject::kWrongSize, name + " has " + std::to_string(v.size()) +
+      return fail(reject::kWrongSize, name.str() + " has " + std::to_string(v.size()) +
                                           " values, expected " + std::to_string(expected));
     }
     for (std::size_t i = 0; i < v.size(); ++i) {
       if (!std::isfinite(v[i])) {
         std::ostringstream os;
-        os << name << "[" << i << "] is " << v[i];
+        os << name.str() << "[" << i << "] is " << v[i];
         return fail(reject::kNotFinite, os.str());
       }
     }
     return {};
   }
 
-  R matrix(const msg::Matrix& m, long rows, long cols, const std::string& name) const {
+  R matrix(const msg::Matrix& m, long rows, long cols, const Name& name) const {
     if (m.data().size() > limits_.max_sequence_length) {
-      return fail(reject::kOversized, name + " has " + std::to_string(m.data().size()) + " values");
+      return fail(reject::kOversized, name.str() + " has " + std::to_string(m.data().size()) + " values");
     }
     if (!well_formed(m)) {
-      return fail(reject::kWrongSize, name + " is declared " + std::to_string(m.rows()) + "x" +
+      return fail(reject::kWrongSize, name.str() + " is declared " + std::to_string(m.rows()) + "x" +
                                           std::to_string(m.cols()) + " but carries " +
                                           std::to_string(m.data().size()) + " values");
     }
     if ((rows >= 0 && static_cast<long>(m.rows()) != rows) ||
         (cols >= 0 && static_cast<long>(m.cols()) != cols)) {
-      return fail(reject::kWrongSize, name + " is " + std::to_string(m.rows()) + "x" +
+      return fail(reject::kWrongSize, name.str() + " is " + std::to_string(m.rows()) + "x" +
                                           std::to_string(m.cols()) + ", expected " +
                                           std::to_string(rows) + "x" + std::to_string(cols));
     }
@@ -80,9 +97,9 @@ public:
   }
 
   template <class Seq>
-  R length(const Seq& s, const std::string& name) const {
+  R length(const Seq& s, const Name& name) const {
     if (s.size() > limits_.max_sequence_length) {
-      return fail(reject::kOversized, name + " has " + std::to_string(s.size()) + " elements");
+      return fail(reject::kOversized, name.str() + " has " + std::to_string(s.size()) + " elements");
     }
     return {};
   }
@@ -136,7 +153,7 @@ std::optional<Rejection> MessageValidator::check_erased(
                                            std::to_string(*current_step_));
     }
   }
-  const auto key = std::make_pair(std::string(topic), sender);
+  const auto key = std::make_pair(topic, sender);
   auto it = last_seq_.find(key);
   const std::uint64_t last = it == last_seq_.end() ? 0 : it->second;
   if (seq <= last) {
@@ -150,15 +167,19 @@ std::optional<Rejection> MessageValidator::check_erased(
                                              std::to_string(last));
   }
   if (auto r = body()) return r;
-  last_seq_[key] = seq;
+  if (it != last_seq_.end()) {
+    it->second = seq;
+  } else {
+    last_seq_.emplace(std::make_pair(std::string(topic), sender), seq);
+  }
   return {};
 }
 
 // ---- per-type bodies -------------------------------------------------------------------------
 
 namespace {
-R robot(const TeamDescription& t, std::uint32_t id, const std::string& what) {
-  if (!t.is_robot(id)) return fail(reject::kUnknownRobot, what + " " + std::to_string(id) + " is not in the team");
+R robot(const TeamDescription& t, std::uint32_t id, const Name& what) {
+  if (!t.is_robot(id)) return fail(reject::kUnknownRobot, what.str() + " " + std::to_string(id) + " is not in the team");
   return {};
 }
 }  // namespace
@@ -264,8 +285,8 @@ std::optional<Rejection> MessageValidator::check_body(const msg::LandmarkMessage
   COOPNAV_TRY(c.length(m.Pi(), "Pi"));
   if (m.pi_ids().size() != m.Pi().size()) return fail(reject::kWrongSize, "pi_ids and Pi differ in length");
   for (std::size_t i = 0; i < m.Pi().size(); ++i) {
-    COOPNAV_TRY(robot(team_, m.pi_ids()[i], "pi_ids[" + std::to_string(i) + "]"));
-    COOPNAV_TRY(c.matrix(m.Pi()[i], n, team_.state_dim(m.pi_ids()[i]), "Pi[" + std::to_string(i) + "]"));
+    COOPNAV_TRY(robot(team_, m.pi_ids()[i], Name("pi_ids", i)));
+    COOPNAV_TRY(c.matrix(m.Pi()[i], n, team_.state_dim(m.pi_ids()[i]), Name("Pi", i)));
   }
   return {};
 }
@@ -303,8 +324,8 @@ std::optional<Rejection> MessageValidator::check_body(const msg::UpdateMessageAl
   COOPNAV_TRY(c.length(m.Gamma(), "Gamma"));
   if (m.gamma_ids().size() != m.Gamma().size()) return fail(reject::kWrongSize, "gamma_ids and Gamma differ in length");
   for (std::size_t i = 0; i < m.Gamma().size(); ++i) {
-    COOPNAV_TRY(robot(team_, m.gamma_ids()[i], "gamma_ids[" + std::to_string(i) + "]"));
-    COOPNAV_TRY(c.matrix(m.Gamma()[i], team_.state_dim(m.gamma_ids()[i]), dim, "Gamma[" + std::to_string(i) + "]"));
+    COOPNAV_TRY(robot(team_, m.gamma_ids()[i], Name("gamma_ids", i)));
+    COOPNAV_TRY(c.matrix(m.Gamma()[i], team_.state_dim(m.gamma_ids()[i]), dim, Name("Gamma", i)));
   }
   return {};
 }
@@ -371,8 +392,8 @@ std::optional<Rejection> MessageValidator::check_body(const msg::CecVioState& m)
   COOPNAV_TRY(check_body(m.window()));
   if (m.factor_ids().size() != m.sigma().size()) return fail(reject::kWrongSize, "factor_ids and sigma differ in length");
   for (std::size_t i = 0; i < m.sigma().size(); ++i) {
-    COOPNAV_TRY(robot(team_, m.factor_ids()[i], "factor_ids[" + std::to_string(i) + "]"));
-    COOPNAV_TRY(c.matrix(m.sigma()[i], m.window().P().rows(), -1, "sigma[" + std::to_string(i) + "]"));
+    COOPNAV_TRY(robot(team_, m.factor_ids()[i], Name("factor_ids", i)));
+    COOPNAV_TRY(c.matrix(m.sigma()[i], m.window().P().rows(), -1, Name("sigma", i)));
   }
   return {};
 }
@@ -383,8 +404,8 @@ std::optional<Rejection> MessageValidator::check_body(const msg::CecVioCorrectio
   COOPNAV_TRY(check_body(m.window()));
   if (m.factor_ids().size() != m.sigma().size()) return fail(reject::kWrongSize, "factor_ids and sigma differ in length");
   for (std::size_t i = 0; i < m.sigma().size(); ++i) {
-    COOPNAV_TRY(robot(team_, m.factor_ids()[i], "factor_ids[" + std::to_string(i) + "]"));
-    COOPNAV_TRY(c.matrix(m.sigma()[i], m.window().P().rows(), -1, "sigma[" + std::to_string(i) + "]"));
+    COOPNAV_TRY(robot(team_, m.factor_ids()[i], Name("factor_ids", i)));
+    COOPNAV_TRY(c.matrix(m.sigma()[i], m.window().P().rows(), -1, Name("sigma", i)));
   }
   return {};
 }

@@ -13,6 +13,7 @@
 #include <vector>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 
 #include "coopnav/transport/bus.hpp"
@@ -140,7 +141,17 @@ private:
   TeamDescription team_;
   ValidationLimits limits_;
   std::optional<long long> current_step_;
-  std::map<std::pair<std::string, std::uint32_t>, std::uint64_t> last_seq_;
+  // (topic, sender) -> last sequence number. Looked up once per received sample: ordered by sender first
+  // and searchable by string_view, so a lookup compares integers and neither allocates nor memcmp's
+  // every topic name on the way down.
+  struct SeqKeyLess {
+    using is_transparent = void;
+    template <class A, class B>
+    bool operator()(const A& a, const B& b) const {
+      return a.second != b.second ? a.second < b.second : std::string_view(a.first) < std::string_view(b.first);
+    }
+  };
+  std::map<std::pair<std::string, std::uint32_t>, std::uint64_t, SeqKeyLess> last_seq_;
   std::map<std::string, std::size_t> rejections_;
   std::size_t accepted_ = 0;
   std::map<std::pair<const void*, std::string>,
