@@ -5,9 +5,11 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <optional>
 #include <thread>
 
 #include "coopnav/io/results.hpp"
+#include "coopnav/process/latency_log.hpp"
 #include "coopnav/process/process.hpp"
 #include "coopnav/process/team_source.hpp"
 #include "coopnav/protocol/team_runner.hpp"
@@ -33,7 +35,7 @@ nlohmann::json traffic_json(const transport::BusStatistics& s) {
 
 int main(int argc, char** argv) {
   CLI::App app{"coopnav-agent: one robot of a cooperative-localization team"};
-  std::string algorithm_name, out_dir = "runs/agent", log_level = "info";
+  std::string algorithm_name, out_dir = "runs/agent", log_level = "info", latency_log;
   int id = 0;
   process::SourceOptions source_options;
   double pace = 0.0, stall_timeout = 60.0, startup_timeout = 30.0, finish_timeout = 10.0;
@@ -47,6 +49,9 @@ int main(int argc, char** argv) {
   app.add_option("--startup-timeout", startup_timeout, "a peer never discovered within this many seconds is lost");
   app.add_option("--finish-timeout", finish_timeout, "at the end, wait this long for peers to finish");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
+  app.add_option("--latency-log", latency_log,
+                 "benchmark: write when each update was published (as master) and applied, CLOCK_MONOTONIC, "
+                 "to this CSV (bench/dds_scale.py --latency)");
   process::add_dds_options(app, dds);
   CLI11_PARSE(app, argc, argv);
 
@@ -76,6 +81,11 @@ int main(int argc, char** argv) {
     transport::MessageValidator validator(input.description);
     validator.set_current_step(0);  // from the start, a message far from our step is refused
     auto node = protocol::make_agent_node(algorithm, team, self, 0, 0.0, bus, validator);
+    std::optional<process::SlotLatencyLog> latency;
+    if (!latency_log.empty()) {
+      latency.emplace(latency_log, id, 8 * steps.size() + 64);
+      latency->attach(*node);
+    }
 
     std::map<std::string, int> watched;
     for (int peer : ids) {
@@ -179,6 +189,7 @@ int main(int argc, char** argv) {
       if (all) break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(200));  // last acknowledgements
+    if (latency) latency->write();
     nlohmann::json t = traffic_json(bus.statistics());
     t["robot"] = id;
     t["algorithm"] = protocol::to_string(algorithm);

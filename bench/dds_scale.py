@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Team of N coopnav-agent processes over Fast DDS on this host: lockstep step rate and CPU per agent.
+"""Team of N coopnav-agent processes over Fast DDS on this host: step rate, CPU per agent, update latency.
 
 For every N and pace it writes a scenario with N robots (the same as bench_support.hpp scenario_yaml: random
 walks, robot 1 -> 2 relative pose and robot N/2 -> N/2+1 range every step, robot 1 absolute position every
@@ -7,8 +7,14 @@ second), runs `coopnav run SCENARIO --algorithm ALG --pace P --no-plots` and rep
   steps/s   = K / (the agents' mean wall_time_s from traffic.json, which includes start-up and discovery)
   cpu/agent = (user + sys CPU of every descendant process, getrusage(RUSAGE_CHILDREN)) / N
   cpu %     = cpu/agent / wall time of the run
+With --latency every agent logs (coopnav run --latency-log, CLOCK_MONOTONIC: one clock for all processes of
+the host) when it published an update-message as interim master and when it applied each slot; the update
+latency of slot (step, order) is the LAST agent's "applied" minus the master's "published"; the table gives
+its p50, p99 and max over all slots of the run (nearest-rank percentiles).
+--json FILE keeps every row (and the load average before and after each run) as JSON.
 Plain python3. usage:
   dds_scale.py --bin BUILD/bin [--sizes 3,8,16,32] [--algorithm imdcl_alt] [--pace 0] [--steps 100] [--dt 0.1]
+               [--qos FILE:PROFILE] [--latency] [--json FILE]
 """
 import argparse
 import glob
@@ -50,6 +56,33 @@ def scenario_yaml(n, duration, dt):
     return "\n".join(out) + "\n"
 
 
+def percentile(sorted_values, p):
+    """Nearest-rank percentile (p in (0, 100]) of an ascending list."""
+    k = max(1, int(math.ceil(p / 100.0 * len(sorted_values))))
+    return sorted_values[k - 1]
+
+
+def slot_latencies(run_dir, n):
+    """Per slot (step, order) applied by all n agents: last applied - published, in ms."""
+    published, applied = {}, {}
+    for path in glob.glob(os.path.join(run_dir, "**", "latency.csv"), recursive=True):
+        with open(path) as f:
+            next(f)
+            for line in f:
+                ev, step, order, agent, t = line.strip().split(",")
+                key = (int(step), int(order))
+                if ev == "P":
+                    published[key] = int(t)
+                else:
+                    applied.setdefault(key, []).append(int(t))
+    out = []
+    for key, t0 in published.items():
+        ts = applied.get(key, [])
+        if len(ts) == n:
+            out.append((max(ts) - t0) / 1e6)
+    return sorted(out)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bin", required=True)
@@ -60,10 +93,20 @@ def main():
     ap.add_argument("--dt", type=float, default=0.1)
     ap.add_argument("--timeout", type=int, default=600)
     ap.add_argument("--keep", default="")
+    ap.add_argument("--qos", default="", help="FILE:PROFILE for every process (default: the agents' default)")
+    ap.add_argument("--latency", action="store_true", help="log and report the update latency")
+    ap.add_argument("--json", default="", help="append the rows to this JSON file")
     args = ap.parse_args()
     coopnav = os.path.join(args.bin, "coopnav")
-    print("| N | algorithm | pace | steps | run wall s | agent wall s (mean) | steps/s | CPU s/agent | CPU %/agent | load before |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    profile = args.qos.split(":")[-1] if args.qos else "default"
+    rows = []
+    head = "| N | algorithm | profile | pace | steps | run wall s | agent wall s (mean) | steps/s | CPU s/agent | CPU %/agent |"
+    sep = "|---|---|---|---|---|---|---|---|---|---|"
+    if args.latency:
+        head += " slots | latency p50 ms | p99 ms | max ms |"
+        sep += "---|---|---|---|"
+    print(head + " load before/after |")
+    print(sep + "---|")
     for n in [int(s) for s in args.sizes.split(",")]:
         work = args.keep or tempfile.mkdtemp(prefix="coopnav_dds_")
         os.makedirs(work, exist_ok=True)
@@ -74,10 +117,15 @@ def main():
         load = open("/proc/loadavg").read().split()[0]
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.monotonic()
-        p = subprocess.run([coopnav, "run", scen, "--algorithm", args.algorithm, "--pace", str(args.pace),
-                            "--no-plots", "--out", out, "--timeout", str(args.timeout)],
-                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        cmd = [coopnav, "run", scen, "--algorithm", args.algorithm, "--pace", str(args.pace),
+               "--no-plots", "--out", out, "--timeout", str(args.timeout)]
+        if args.qos:
+            cmd += ["--qos", args.qos]
+        if args.latency:
+            cmd += ["--latency-log"]
+        p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         wall = time.monotonic() - t0
+        load_after = open("/proc/loadavg").read().split()[0]
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
         walls, steps = [], []
@@ -87,15 +135,39 @@ def main():
             walls.append(t.get("wall_time_s", float("nan")))
             steps.append(t.get("steps_completed", 0))
         if p.returncode != 0 or len(walls) != n:
-            print("| %d | %s | %g | FAILED rc=%d (%d traffic.json) | %.1f | | | | | %s |" % (
-                n, args.algorithm, args.pace, p.returncode, len(walls), wall, load))
+            print("| %d | %s | %s | %g | FAILED rc=%d (%d traffic.json) | %.1f | | | | | %s |" % (
+                n, args.algorithm, profile, args.pace, p.returncode, len(walls), wall, load))
             sys.stderr.write(p.stdout[-3000:])
+            rows.append({"N": n, "algorithm": args.algorithm, "profile": profile, "pace": args.pace,
+                         "failed": p.returncode, "load_before": float(load)})
             continue
         aw = sum(walls) / len(walls)
         k = min(steps)
-        print("| %d | %s | %g | %d | %.2f | %.2f | %.1f | %.3f | %.1f | %s |" % (
-            n, args.algorithm, args.pace, k, wall, aw, k / aw, cpu / n, 100.0 * cpu / n / wall, load))
+        row = {"N": n, "algorithm": args.algorithm, "profile": profile, "pace": args.pace, "dt": args.dt,
+               "steps": k, "run_wall_s": wall, "agent_wall_s": aw, "steps_per_s": k / aw,
+               "cpu_s_per_agent": cpu / n, "cpu_percent_per_agent": 100.0 * cpu / n / wall,
+               "load_before": float(load), "load_after": float(load_after)}
+        line = "| %d | %s | %s | %g | %d | %.2f | %.2f | %.1f | %.3f | %.1f |" % (
+            n, args.algorithm, profile, args.pace, k, wall, aw, k / aw, cpu / n, 100.0 * cpu / n / wall)
+        if args.latency:
+            lat = slot_latencies(out, n)
+            if lat:
+                row.update({"slots": len(lat), "latency_p50_ms": percentile(lat, 50),
+                            "latency_p99_ms": percentile(lat, 99), "latency_max_ms": lat[-1]})
+                line += " %d | %.2f | %.2f | %.2f |" % (len(lat), row["latency_p50_ms"], row["latency_p99_ms"],
+                                                       lat[-1])
+            else:
+                line += " 0 | | | |"
+        print(line + " %s / %s |" % (load, load_after))
         sys.stdout.flush()
+        rows.append(row)
+    if args.json:
+        old = []
+        if os.path.exists(args.json):
+            with open(args.json) as f:
+                old = json.load(f)
+        with open(args.json, "w") as f:
+            json.dump(old + rows, f, indent=1)
 
 
 if __name__ == "__main__":

@@ -4,10 +4,14 @@
 // against CiAgents driven directly in the same order.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <tuple>
+
 #include "coopnav/estimation/centralized_ekf.hpp"
 #include "coopnav/io/scenario.hpp"
 #include "coopnav/models/measurement_models.hpp"
 #include "coopnav/protocol/team_runner.hpp"
+#include "coopnav/transport/inprocess_bus.hpp"
 
 using namespace coopnav;
 
@@ -126,4 +130,62 @@ TEST(ProtocolCi, RandomGraphCompletesEveryStep) {
   const auto got = protocol::run_team_in_process(sim, protocol::Algorithm::Ci, 0, protocol::team_config(sim));
   EXPECT_EQ(got.rejected_messages, 0u);
   EXPECT_EQ(got.robots.at(1).estimates.size(), static_cast<std::size_t>(sim.num_steps() + 1));
+}
+
+// The opt-in slot trace (used by process::SlotLatencyLog for the update-latency benchmark): every slot of
+// a step is published once, by the observer of its measurement (masters by ascending id, as the protocol
+// orders them), after that node's own earlier slots, and every agent reports slots 0..S-1 applied in order.
+TEST(ProtocolSlotTrace, EveryAgentReportsEverySlotOnceAndInOrder) {
+  const auto sim = scenario("random_8robots.yaml");
+  const auto input = protocol::simulated_run(sim, 0);
+  transport::InProcessNetwork network;
+  struct Member {
+    std::unique_ptr<transport::InProcessBus> bus;
+    std::unique_ptr<transport::MessageValidator> validator;
+    std::unique_ptr<protocol::AgentNode> node;
+  };
+  std::map<int, Member> members;
+  std::vector<std::tuple<int, long, long>> published;          // (master, step, order)
+  std::map<int, std::vector<std::pair<long, long>>> applied;   // agent -> (step, order)
+  for (const auto& init : input.robots) {
+    Member m;
+    m.bus = network.join();
+    m.validator = std::make_unique<transport::MessageValidator>(input.description);
+    m.node = protocol::make_agent_node(protocol::Algorithm::ImdclAlt, input.team, init, 0, 0.0, *m.bus, *m.validator);
+    const int id = init.id;
+    protocol::AgentNode::SlotTrace trace;
+    trace.published = [&published, id](long step, long order) { published.emplace_back(id, step, order); };
+    trace.applied = [&applied, id](long step, long order) { applied[id].emplace_back(step, order); };
+    m.node->set_slot_trace(trace);
+    members.emplace(id, std::move(m));
+  }
+  std::vector<std::tuple<int, long, long>> expected_published;
+  std::vector<std::pair<long, long>> expected_applied;
+  const long steps = 30;
+  for (long k = 0; k < steps; ++k) {
+    const auto& step = input.steps.at(static_cast<std::size_t>(k));
+    bool all_in = true;
+    for (const auto& [id, m] : members) all_in = all_in && input.in_team(id, step.step);
+    if (!all_in) break;  // the steps before anyone leaves are enough here
+    std::map<int, std::vector<models::MeasurementSample>> own;
+    for (const auto& z : step.measurements) own[z.observer].push_back(z);
+    long order = 0;
+    for (const auto& [id, zs] : own) {  // ascending master id
+      for (std::size_t i = 0; i < zs.size(); ++i) expected_published.emplace_back(id, step.step, order++);
+    }
+    for (long o = 0; o < order; ++o) expected_applied.emplace_back(step.step, o);
+    for (auto& [id, m] : members) {
+      for (const auto& u : step.odometry) {
+        if (u.robot == id) m.node->start_step(u, own[id]);
+      }
+    }
+    network.run_until_idle();
+    for (auto& [id, m] : members) ASSERT_TRUE(m.node->step_done()) << id;
+  }
+  ASSERT_GT(expected_applied.size(), 30u);
+  std::sort(published.begin(), published.end(),
+            [](const auto& a, const auto& b) { return std::tie(std::get<1>(a), std::get<2>(a)) < std::tie(std::get<1>(b), std::get<2>(b)); });
+  EXPECT_EQ(published, expected_published);
+  for (const auto& [id, got] : applied) EXPECT_EQ(got, expected_applied) << "agent " << id;
+  EXPECT_EQ(applied.size(), members.size());
 }

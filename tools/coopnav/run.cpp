@@ -37,6 +37,7 @@ struct RunOptions {
   int timeout_s = 1800;
   std::string log_level = "warn";
   std::string netns;  ///< run every agent in its own network namespace PREFIX-a<id> (root)
+  bool latency_log = false;  ///< every agent writes RUN/agent_<id>/latency.csv (--latency-log)
 };
 
 std::string netns_script() { return std::string(COOPNAV_SOURCE_DIR) + "/deploy/netns.sh"; }
@@ -139,6 +140,13 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
     }
     spec.center_prefix = {"ip", "netns", "exec", namespaces->name(0)};
     spec.center_args = {"--dds-interface", namespaces->address(0), "--dds-peers", peers};
+  }
+  if (o.latency_log) {
+    for (int id : spec.robots) {
+      auto& args = spec.agent_args[id];
+      args.push_back("--latency-log");
+      args.push_back((io::agent_dir(dir, id) / "latency.csv").string());
+    }
   }
   const long steps = source.num_steps();
   const auto result = process::launch_team(spec, steps, [&](long k, long total) {
@@ -253,6 +261,8 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--timeout", o->timeout_s, "kill everything after this many seconds");
   cmd->add_option("--agent-log-level", o->log_level, "log level of the processes");
   cmd->add_flag("!--no-plots", o->plots, "skip the plots");
+  cmd->add_flag("--latency-log", o->latency_log,
+                "benchmark: every agent logs when updates are published and applied (RUN/agent_<id>/latency.csv)");
   cmd->add_option("--netns", o->netns,
                   "run every process in its own network namespace PREFIX-a<id>, joined by a bridge in "
                   "PREFIX-br (root; profile 'namespace' unless --qos says otherwise); deleted afterwards");

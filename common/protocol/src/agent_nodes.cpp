@@ -308,6 +308,7 @@ private:
         ++unusable_updates_;
       }
       slots_.erase(s);
+      if (trace_.applied) trace_.applied(step_, next_order_);
       ++next_order_;
     }
     // Step complete: forget what belongs to it; removals of lost peers take effect now.
@@ -352,6 +353,7 @@ private:
 
   void publish_slot(SlotMessage s, long order) {
     s.order(static_cast<uint32_t>(order));
+    if (trace_.published) trace_.published(step_, order);
     out_.publish(s, step_, t_);
   }
 

@@ -23,6 +23,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <functional>
 #include <map>
 #include <memory>
 #include <set>
@@ -105,6 +106,18 @@ public:
   virtual std::string status() const = 0;
   /// Measurements rejected by the chi-square gate (as master).
   virtual long gate_rejections() const = 0;
+
+  /// Opt-in trace of the ordered updates, for the update-latency benchmark (process::SlotLatencyLog):
+  /// `published(step, order)` just before this node, as interim master, publishes the update-message of
+  /// slot (step, order); `applied(step, order)` just after it applied (or counted, if empty) that slot.
+  /// Off (empty) by default; only the interim-master nodes (IMDCL, IMDCL-alt, CI) call it.
+  struct SlotTrace {
+    std::function<void(long step, long order)> published, applied;
+  };
+  void set_slot_trace(SlotTrace trace) { trace_ = std::move(trace); }
+
+protected:
+  SlotTrace trace_;
 };
 
 /// A node for `algorithm` (every Algorithm except Naive, which has no distributed form here).
