@@ -38,6 +38,7 @@ struct RunOptions {
   std::string log_level = "warn";
   std::string netns;  ///< run every agent in its own network namespace PREFIX-a<id> (root)
   std::string security;  ///< DDS Security material (deploy/make_security.sh DIR) for every process
+  bool latency_log = false;  ///< every agent writes RUN/agent_<id>/latency.csv (--latency-log)
 };
 
 std::string netns_script() { return std::string(COOPNAV_SOURCE_DIR) + "/deploy/netns.sh"; }
@@ -145,6 +146,13 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
     const std::string abs = std::filesystem::absolute(o.security).string();
     spec.extra_agent_args.insert(spec.extra_agent_args.end(), {"--dds-security", abs});
     spec.center_args.insert(spec.center_args.end(), {"--dds-security", abs});
+  }
+  if (o.latency_log) {
+    for (int id : spec.robots) {
+      auto& args = spec.agent_args[id];
+      args.push_back("--latency-log");
+      args.push_back((io::agent_dir(dir, id) / "latency.csv").string());
+    }
   }
   const long steps = source.num_steps();
   const auto result = process::launch_team(spec, steps, [&](long k, long total) {
@@ -278,6 +286,8 @@ void add_run_command(CLI::App& app) {
                   "DDS Security material made by deploy/make_security.sh DIR: every process authenticates "
                   "(PKI-DH), encrypts (AES-GCM) and is access-controlled; use a UDP profile, e.g. --qos "
                   "configs/qos/profiles.xml:udp_loopback");
+  cmd->add_flag("--latency-log", o->latency_log,
+                "benchmark: every agent logs when updates are published and applied (RUN/agent_<id>/latency.csv)");
   cmd->add_option("--netns", o->netns,
                   "run every process in its own network namespace PREFIX-a<id>, joined by a bridge in "
                   "PREFIX-br (root; profile 'namespace' unless --qos says otherwise); deleted afterwards");

@@ -255,8 +255,12 @@ private:
       }
       it = leaving_.erase(it);
     }
+    const auto& announced = announced_[step_];
+    // Called on every Heartbeat: a count first, so that a team of N does not pay N lookups per
+    // Heartbeat (N^2 per agent and step). announced may hold members since dropped, never fewer.
+    if (announced.size() < live_.size()) return;
     for (int m : live_) {
-      if (!announced_[step_].count(m)) return;
+      if (!announced.count(m)) return;
     }
     offsets_.clear();
     long total = 0;
@@ -304,6 +308,7 @@ private:
         ++unusable_updates_;
       }
       slots_.erase(s);
+      if (trace_.applied) trace_.applied(step_, next_order_);
       ++next_order_;
     }
     // Step complete: forget what belongs to it; removals of lost peers take effect now.
@@ -348,6 +353,7 @@ private:
 
   void publish_slot(SlotMessage s, long order) {
     s.order(static_cast<uint32_t>(order));
+    if (trace_.published) trace_.published(step_, order);
     out_.publish(s, step_, t_);
   }
 
