@@ -8,9 +8,11 @@
 #include <thread>
 
 #include "coopnav/io/results.hpp"
+#include "coopnav/io/vio_scenario.hpp"
 #include "coopnav/process/process.hpp"
 #include "coopnav/process/team_source.hpp"
 #include "coopnav/protocol/team_runner.hpp"
+#include "vio_agent.hpp"
 
 using namespace coopnav;
 using Clock = std::chrono::steady_clock;
@@ -54,6 +56,17 @@ int main(int argc, char** argv) {
   process::setup_logging(log_level, files_dir / "agent.log");
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  try {
+    if (!source_options.scenario.empty() && io::is_vio_scenario(source_options.scenario)) {
+      if (!algorithm_name.empty() && algorithm_name != "msckf")
+        throw std::invalid_argument("a VIO scenario runs --algorithm msckf, got '" + algorithm_name + "'");
+      return agent::run_vio_agent(agent::VioAgentOptions{source_options.scenario, source_options.run, id, out_dir, pace},
+                                  g_stop);
+    }
+  } catch (const std::exception& e) {
+    spdlog::error("agent {}: {}", id, e.what());
+    return 1;
+  }
   const auto wall_start = Clock::now();
   try {
     // This robot's own sensors only (bit-identical to its part of the full stream).

@@ -2,6 +2,8 @@
 // online calibration from a perturbed start (time offset, extrinsics, intrinsics converge into 3 sigma).
 #include <gtest/gtest.h>
 
+#include "vio_test_data.hpp"
+
 #include <cmath>
 #include <filesystem>
 
@@ -12,13 +14,7 @@ using namespace coopnav;
 using namespace coopnav::vio;
 using namespace coopnav::vio_sim;
 
-namespace {
-std::string traj(const std::string& name) {
-  return std::string(COOPNAV_SOURCE_DIR) + "/../shared/data/trajectories/" + name + ".txt";
-}
-#define REQUIRE_DATA(path)                                                                  \
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "trajectory data absent: " << (path)
-}  // namespace
+using vio_test::traj;
 
 // Average orientation / position NEES over runs x time inside the 95 % bounds of the average of `runs` 3-dof
 // NEES values (Table I parameters, FEJ on, full online calibration from a prior-sampled start).

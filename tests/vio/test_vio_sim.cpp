@@ -2,6 +2,8 @@
 // observations reproduce the map through (8)-(9), determinism from seeds.
 #include <gtest/gtest.h>
 
+#include "vio_test_data.hpp"
+
 #include <filesystem>
 
 #include "coopnav/vio/camera_model.hpp"
@@ -12,13 +14,7 @@ using namespace coopnav;
 using namespace coopnav::vio;
 using namespace coopnav::vio_sim;
 
-namespace {
-std::string traj(const std::string& name) {
-  return std::string(COOPNAV_SOURCE_DIR) + "/../shared/data/trajectories/" + name + ".txt";
-}
-#define REQUIRE_DATA(path)                                                                  \
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "trajectory data absent: " << (path)
-}  // namespace
+using vio_test::traj;
 
 TEST(VioSim, SplineDerivativesMatchFiniteDifferences) {
   const std::string path = traj("udel_gore");

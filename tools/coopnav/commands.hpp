@@ -2,6 +2,9 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
+#include <string>
+#include <vector>
 
 namespace coopnav::cli {
 
@@ -11,6 +14,32 @@ void add_run_command(CLI::App& app);
 void add_mc_command(CLI::App& app);
 /// `coopnav eval RUN_DIR`: metrics and plots recomputed from result files.
 void add_eval_command(CLI::App& app);
+
+/// VIO scenarios (`type: vio`): `coopnav mc` and `coopnav run` dispatch here (vio.cpp).
+struct VioMcOptions {
+  std::string scenario;
+  int runs = 1;
+  std::string algorithms;
+  std::string out;
+  int jobs = 0;
+  std::uint64_t seed_offset = 0;
+  bool plots = true;
+  int save_run = -1;
+  std::vector<int> robots;  ///< keep only these robots (empty: all); the map is then made by these robots only
+};
+void run_vio_mc(const VioMcOptions& options);
+struct VioRunOptions {
+  std::string scenario;
+  std::string algorithms;
+  std::string qos;
+  std::string out;
+  std::uint64_t run = 0;
+  double pace = 0.0;
+  bool plots = true;
+  int timeout_s = 1800;
+  std::string log_level = "warn";
+};
+void run_vio_processes(const VioRunOptions& options);
 
 /// Exit status of the command that ran (commands set it; main returns it).
 int& exit_status();

@@ -24,11 +24,13 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "coopnav/eval/metrics.hpp"
 #include "coopnav/eval_run/plotting.hpp"
 #include "coopnav/eval_run/run_dir.hpp"
 #include "coopnav/io/results.hpp"
 #include "coopnav/io/scenario.hpp"
+#include "coopnav/io/vio_scenario.hpp"
 #include "coopnav/models/measurement_model.hpp"
 #include "coopnav/protocol/team_runner.hpp"
 #include "coopnav/sim/simulator.hpp"
@@ -50,6 +52,7 @@ struct McOptions {
   std::uint64_t seed_offset = 0;
   bool plots = true;
   int save_run = -1;  ///< run index (0-based) whose result files are written as run directories
+  std::vector<int> robots;  ///< VIO scenarios: keep only these robots
 };
 
 // ---- one run, reduced to what the statistics need --------------------------------------------------------------
@@ -173,46 +176,6 @@ void accumulate(AlgorithmAccumulator& acc, const RunOutcome& r, std::size_t step
   acc.center_bytes += static_cast<double>(r.center_sent.bytes);
   acc.seconds += r.seconds;
 }
-
-// ---- progress ---------------------------------------------------------------------------------------------------
-
-class Progress {
-public:
-  explicit Progress(std::size_t total) : total_(total), tty_(isatty(STDERR_FILENO) == 1), start_(Clock::now()) {}
-  void tick() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    ++done_;
-    const auto now = Clock::now();
-    const double since = std::chrono::duration<double>(now - last_).count();
-    if (done_ == total_ || (tty_ && since > 0.1) || (!tty_ && since > 10.0)) {
-      last_ = now;
-      draw();
-    }
-  }
-  void finish() {
-    if (tty_) std::fputc('\n', stderr);
-  }
-
-private:
-  void draw() {
-    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
-    const double eta = done_ ? elapsed / static_cast<double>(done_) * static_cast<double>(total_ - done_) : 0.0;
-    const int pct = static_cast<int>(100.0 * static_cast<double>(done_) / static_cast<double>(total_));
-    if (tty_) {
-      constexpr int width = 30;
-      const int fill = static_cast<int>(width * static_cast<double>(done_) / static_cast<double>(total_));
-      std::fprintf(stderr, "\r[%s%s] %3d%%  %zu/%zu runs  %.1f s  ETA %.0f s   ", std::string(fill, '#').c_str(),
-                   std::string(width - fill, '.').c_str(), pct, done_, total_, elapsed, eta);
-    } else {
-      std::fprintf(stderr, "mc: %zu/%zu runs (%d %%), %.1f s elapsed, ETA %.0f s\n", done_, total_, pct, elapsed, eta);
-    }
-    std::fflush(stderr);
-  }
-  std::mutex mutex_;
-  std::size_t total_, done_ = 0;
-  bool tty_;
-  Clock::time_point start_, last_ = Clock::now();
-};
 
 // ---- helpers ----------------------------------------------------------------------------------------------------
 
@@ -338,6 +301,11 @@ void print_mc_table(const nlohmann::json& summary) {
 }
 
 void run_mc(const McOptions& o) {
+  if (io::is_vio_scenario(o.scenario)) {
+    run_vio_mc(VioMcOptions{o.scenario, o.runs, o.algorithms, o.out, o.jobs, o.seed_offset, o.plots, o.save_run,
+                            o.robots});
+    return;
+  }
   const auto algorithms = parse_algorithms(o.algorithms);
   if (o.runs < 1) throw std::invalid_argument("--runs must be >= 1");
   if (o.save_run >= o.runs) throw std::invalid_argument("--save-run must be < --runs");
@@ -466,7 +434,8 @@ void run_mc(const McOptions& o) {
 
 void add_mc_command(CLI::App& app) {
   auto o = std::make_shared<McOptions>();
-  auto* cmd = app.add_subcommand("mc", "Monte Carlo runs of every algorithm in-process (in-process Bus)");
+  auto* cmd = app.add_subcommand(
+      "mc", "Monte Carlo runs of every algorithm in-process (in-process Bus); VIO scenarios: one MSCKF per robot");
   cmd->add_option("scenario", o->scenario, "scenario YAML (configs/scenarios/)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--runs,-n", o->runs, "Monte Carlo runs per algorithm")->required()->check(CLI::PositiveNumber);
   std::string valid;
@@ -480,7 +449,13 @@ void add_mc_command(CLI::App& app) {
                   "also write run R (0-based) of every algorithm as a run directory DIR/run_<S+R>/<alg>/agent_<id>/ "
                   "(state.csv, estimate.tum, truth.tum) and evaluate it like `coopnav eval`")
       ->check(CLI::NonNegativeNumber);
-  cmd->callback([o] { run_mc(*o); });
+  cmd->add_option("--robots", o->robots, "VIO scenarios: run only these robot ids (the map is then made by them)")
+      ->delimiter(',');
+  cmd->callback([o] {
+    if (!o->robots.empty() && !io::is_vio_scenario(o->scenario))
+      throw std::invalid_argument("--robots is for VIO scenarios");
+    run_mc(*o);
+  });
 }
 
 }  // namespace coopnav::cli

@@ -17,6 +17,7 @@
 #include "coopnav/eval_run/run_dir.hpp"
 #include "coopnav/io/results.hpp"
 #include "coopnav/io/scenario.hpp"
+#include "coopnav/io/vio_scenario.hpp"
 #include "coopnav/process/launcher.hpp"
 #include "coopnav/process/team_source.hpp"
 #include "coopnav/protocol/agent_node.hpp"
@@ -257,6 +258,13 @@ void add_run_command(CLI::App& app) {
                   "run every process in its own network namespace PREFIX-a<id>, joined by a bridge in "
                   "PREFIX-br (root; profile 'namespace' unless --qos says otherwise); deleted afterwards");
   cmd->callback([o] {
+    if (!o->source.scenario.empty() && io::is_vio_scenario(o->source.scenario)) {
+      std::string algs;
+      for (const auto& a : o->algorithms) algs += (algs.empty() ? "" : ",") + a;
+      run_vio_processes(VioRunOptions{o->source.scenario, algs, o->qos, o->out, o->source.run, o->pace, o->plots,
+                                      o->timeout_s, o->log_level});
+      return;
+    }
     const auto source = process::load_team_source(o->source);  // fails early, with the file's error
     auto algorithms = o->algorithms;
     if (algorithms.empty()) algorithms = {source.default_algorithm.empty() ? "imdcl" : source.default_algorithm};

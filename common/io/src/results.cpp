@@ -36,6 +36,11 @@ void TumWriter::write_pose2(double t, const Eigen::Vector3d& pose) {
   file_.write_line(line);
 }
 
+void TumWriter::write_pose3(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  file_.write_line(format17(t) + " " + format17(p.x()) + " " + format17(p.y()) + " " + format17(p.z()) + " " +
+                   format17(q.x()) + " " + format17(q.y()) + " " + format17(q.z()) + " " + format17(q.w()));
+}
+
 StateCsvWriter::StateCsvWriter(const std::filesystem::path& path, int state_dim)
     : file_(path), n_(state_dim) {
   std::string header = "t,step";

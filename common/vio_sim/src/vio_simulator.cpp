@@ -34,13 +34,9 @@ CameraCalib VioSimConfig::default_camera() {
 
 namespace {
 
-struct CamTruth {
-  JplQuat q_I_G;
-  Eigen::Vector3d p_G_I;
-};
-
 // Visible pixel of map point p (true calibration), or false.
-bool visible(const CamTruth& pose, const CameraCalib& cam, const Eigen::Vector3d& p, double max_range,
+template <class Pose>
+bool visible(const Pose& pose, const CameraCalib& cam, const Eigen::Vector3d& p, double max_range,
              Eigen::Vector2d& pixel) {
   const Eigen::Vector3d p_I = jpl_to_rot(pose.q_I_G) * (p - pose.p_G_I);
   const Eigen::Vector3d p_C = jpl_to_rot(cam.q_C_I) * p_I + cam.p_C_I;
@@ -51,10 +47,41 @@ bool visible(const CamTruth& pose, const CameraCalib& cam, const Eigen::Vector3d
   return pixel.x() >= 0.0 && pixel.y() >= 0.0 && pixel.x() < cam.width && pixel.y() < cam.height;
 }
 
+std::vector<TumPose> moved(std::vector<TumPose> poses, double yaw, const Eigen::Vector3d& offset) {
+  if (yaw == 0.0 && offset.isZero()) return poses;
+  const Eigen::Matrix3d Rz = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Quaterniond qz(Rz);
+  for (auto& p : poses) {
+    p.p_G_I = Rz * p.p_G_I + offset;
+    p.q_G_I = (qz * p.q_G_I).normalized();
+  }
+  return poses;
+}
+
 }  // namespace
 
-VioSimulator::VioSimulator(const VioSimConfig& config)
-    : config_(config), spline_(read_tum(config.trajectory_path), config.knot_dt) {
+VioSimulator::VioSimulator(const VioSimConfig& config) : VioSimulator(config, Deferred{}) {
+  Rng rng_map(config_.map_seed, static_cast<std::uint64_t>(config_.robot_id), streams::kMap);
+  extend_map(map_, rng_map);
+  observe(map_);
+}
+
+std::vector<VioSimulator> VioSimulator::team(const std::vector<VioSimConfig>& configs) {
+  std::vector<VioSimulator> sims;
+  for (const auto& c : configs) sims.push_back(VioSimulator(c, Deferred{}));
+  std::vector<Eigen::Vector3d> map;
+  if (!configs.empty()) {
+    Rng rng_map(configs.front().map_seed, 0, streams::kMap);
+    for (const auto& s : sims) s.extend_map(map, rng_map);
+  }
+  for (auto& s : sims) s.observe(map);
+  return sims;
+}
+
+VioSimulator::VioSimulator(const VioSimConfig& config, Deferred)
+    : config_(config),
+      spline_(moved(read_tum(config.trajectory_path), config.world_yaw, config.world_offset), config.knot_dt) {
+  const std::uint64_t robot = static_cast<std::uint64_t>(config_.robot_id);
   t_start_ = spline_.t_min() + config_.start_offset;
   // Skip the beginning until the platform has travelled start_distance (handheld / resting starts give no parallax).
   for (double dist = 0.0; dist < config_.start_distance && t_start_ < spline_.t_max() - 1.0; t_start_ += 0.01)
@@ -65,7 +92,7 @@ VioSimulator::VioSimulator(const VioSimConfig& config)
   const Eigen::Vector3d g(0.0, 0.0, config_.noise.gravity);
 
   // IMU (5)-(6).
-  Rng rng_imu(config_.seed, 0, streams::kImuNoise);
+  Rng rng_imu(config_.seed, robot, streams::kImuNoise);
   const double dt = 1.0 / config_.imu_rate;
   Eigen::Vector3d bg = config_.b_g0, ba = config_.b_a0;
   const double sg = config_.noise.sigma_g / std::sqrt(dt), sa = config_.noise.sigma_a / std::sqrt(dt);
@@ -93,24 +120,23 @@ VioSimulator::VioSimulator(const VioSimConfig& config)
 
   // Camera frame times (camera clock) and true capture poses.
   const CameraCalib& cam = config_.camera;
-  std::vector<double> t_cams;
-  std::vector<CamTruth> poses;
   for (long k = 1;; ++k) {
     const double tc = t_start_ + static_cast<double>(k) / config_.cam_rate;
     if (tc + cam.t_offset > t_end_ - 0.05) break;
     const SplineSample s = spline_.evaluate(tc + cam.t_offset);
-    t_cams.push_back(tc);
-    poses.push_back(CamTruth{rot_to_jpl(s.R_G_I.transpose()), s.p_G_I});
+    t_cams_.push_back(tc);
+    poses_.push_back(CamPose{rot_to_jpl(s.R_G_I.transpose()), s.p_G_I});
   }
+}
 
-  // Pass 1: the static map.
-  Rng rng_map(config_.map_seed, 0, streams::kMap);
+void VioSimulator::extend_map(std::vector<Eigen::Vector3d>& map, Rng& rng_map) const {
+  const CameraCalib& cam = config_.camera;
   const double max_range = 2.0 * config_.max_depth;
   const int N = config_.features_per_frame;
-  for (const auto& pose : poses) {
+  for (const auto& pose : poses_) {
     int count = 0;
     Eigen::Vector2d px;
-    for (const auto& p : map_) count += visible(pose, cam, p, max_range, px) ? 1 : 0;
+    for (const auto& p : map) count += visible(pose, cam, p, max_range, px) ? 1 : 0;
     const Eigen::Matrix3d R_C_G = jpl_to_rot(cam.q_C_I) * jpl_to_rot(pose.q_I_G);
     const Eigen::Vector3d p_G_C = pose.p_G_I - R_C_G.transpose() * cam.p_C_I;
     int guard = 0;
@@ -120,20 +146,26 @@ VioSimulator::VioSimulator(const VioSimConfig& config)
       const Eigen::Vector2d uv = undistort(cam.model, cam.zeta, pix);
       const Eigen::Vector3d p = p_G_C + R_C_G.transpose() * (Eigen::Vector3d(uv.x(), uv.y(), 1.0) * depth);
       if (!visible(pose, cam, p, max_range, px)) continue;
-      map_.push_back(p);
+      map.push_back(p);
       ++count;
     }
   }
+}
 
+void VioSimulator::observe(const std::vector<Eigen::Vector3d>& map) {
+  if (&map != &map_) map_ = map;
   // Pass 2: observations (lowest ids first, so tracks persist), pixel noise.
-  Rng rng_px(config_.seed, 0, streams::kPixelNoise);
-  for (std::size_t k = 0; k < poses.size(); ++k) {
+  const CameraCalib& cam = config_.camera;
+  const double max_range = 2.0 * config_.max_depth;
+  const int N = config_.features_per_frame;
+  Rng rng_px(config_.seed, static_cast<std::uint64_t>(config_.robot_id), streams::kPixelNoise);
+  for (std::size_t k = 0; k < poses_.size(); ++k) {
     CameraFrame f;
-    f.t_cam = t_cams[k];
+    f.t_cam = t_cams_[k];
     f.cam = 0;
     Eigen::Vector2d px;
     for (std::size_t id = 0; id < map_.size() && static_cast<int>(f.observations.size()) < N; ++id) {
-      if (!visible(poses[k], cam, map_[id], max_range, px)) continue;
+      if (!visible(poses_[k], cam, map_[id], max_range, px)) continue;
       const double nx = rng_px.normal(), ny = rng_px.normal();
       f.observations.push_back(FeatureObservation{id, px + config_.pixel_sigma * Eigen::Vector2d(nx, ny)});
     }
@@ -182,7 +214,7 @@ State make_initial_state(const VioSimulator& sim, double t, const std::vector<Ca
     }
   }
   st.P = sig.array().square().matrix().asDiagonal();
-  Rng rng(seed, 0, streams::kInit);
+  Rng rng(seed, static_cast<std::uint64_t>(sim.config().robot_id), streams::kInit);
   Eigen::VectorXd dx(st.size());
   for (int i = 0; i < st.size(); ++i) dx(i) = scale * sig(i) * rng.normal();
   st.boxplus(dx);

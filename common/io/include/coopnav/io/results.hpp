@@ -9,6 +9,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -36,6 +37,8 @@ class TumWriter {
 public:
   explicit TumWriter(const std::filesystem::path& path) : file_(path) {}
   void write_pose2(double t, const Eigen::Vector3d& pose);
+  /// 3D pose: position and Hamilton quaternion body -> world.
+  void write_pose3(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
 
 private:
   LineFile file_;

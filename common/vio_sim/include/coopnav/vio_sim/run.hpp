@@ -3,6 +3,8 @@
 // (deg, m), their NEES (3 dof each, quat.hpp error convention) and the time per frame by phase.
 #pragma once
 
+#include <Eigen/Dense>
+#include <functional>
 #include <vector>
 
 #include "coopnav/vio/vio_estimator.hpp"
@@ -10,7 +12,14 @@
 
 namespace coopnav::vio_sim {
 
+/// Calibration error (truth - estimate; extrinsic rotation by the quat.hpp convention) and its filter sigma, in
+/// this order: dt (s), theta_C_I (3, rad), p_C_I (3, m), fx fy cx cy (px), 4 distortion coefficients.
+/// Blocks that are not estimated have error 0 (they sit at the truth) and sigma 0.
+constexpr int kCalibParams = 15;
+using CalibVector = Eigen::Matrix<double, kCalibParams, 1>;
+
 struct RunRecord {
+  int frame = 0;          ///< index in sim.frames()
   double t = 0.0;         ///< IMU time of the estimate
   double ori_err_deg = 0.0;
   double pos_err_m = 0.0;
@@ -20,7 +29,15 @@ struct RunRecord {
   int features_used = 0;
   int features_rejected = 0;  ///< chi2 + triangulation
   bool zupt = false;
+  double ms_propagation = 0.0, ms_update = 0.0, ms_marginalization = 0.0;  ///< this frame
+  // poses (IMU in the world, Hamilton quaternions as in TUM files) for RPE and result files
+  Eigen::Vector3d p_est = Eigen::Vector3d::Zero(), p_true = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_est = Eigen::Quaterniond::Identity(), q_true = Eigen::Quaterniond::Identity();
+  CalibVector calib_err = CalibVector::Zero(), calib_sigma = CalibVector::Zero();
 };
+
+/// Calibration error and sigma of camera 0 of `s` against the true calibration.
+void calibration_error(const vio::State& s, const vio::CameraCalib& truth, CalibVector& err, CalibVector& sigma);
 
 struct RunResult {
   std::vector<RunRecord> records;
@@ -37,7 +54,11 @@ struct RunResult {
   vio::State final_state;
 };
 
+/// Called after every image with its record and the filter state (e.g. to write result files while running).
+using FrameCallback = std::function<void(const RunRecord&, const vio::State&)>;
+
 /// Runs the estimator from `initial` (at IMU time initial.time, which must be >= sim.t_start()).
-RunResult run_vio(const VioSimulator& sim, const vio::VioOptions& options, const vio::State& initial);
+RunResult run_vio(const VioSimulator& sim, const vio::VioOptions& options, const vio::State& initial,
+                  const FrameCallback& on_frame = {});
 
 }  // namespace coopnav::vio_sim

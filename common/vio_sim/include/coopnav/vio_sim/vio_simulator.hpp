@@ -7,6 +7,10 @@
 //   * a static map: for every frame (in time order) with fewer than features_per_frame visible points, new
 //     points are created at random pixels and random depths [min_depth, max_depth] (so the map is a fixed set
 //     of points around the trajectory, made before any measurement is taken; deterministic from the seed).
+//   * teams (VioSimulator::team): several robots in one world see ONE map: robot after robot (in the order given)
+//     adds points where its own frames see too few, and only then does every robot take its observations of the
+//     final map; ids are map-point indices, so features common to several robots are known exactly. A robot's
+//     trajectory can be copied with a yaw rotation about gravity and an offset (the paper's teams, Sec. V).
 // Times: seconds relative to the first pose of the trajectory file (spline().time_origin()); IMU clock = that
 // clock, camera clock = IMU clock - C_t_I.
 // Defaults are Table I of the C-VIO paper (10 Hz camera, 200 Hz IMU, 120 features, noise densities, 1 px).
@@ -17,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "coopnav/models/random.hpp"
 #include "coopnav/vio/feature.hpp"
 #include "coopnav/vio/propagator.hpp"
 #include "coopnav/vio/state.hpp"
@@ -41,6 +46,10 @@ struct VioSimConfig {
   Eigen::Vector3d b_a0 = Eigen::Vector3d::Zero();
   std::uint64_t seed = 1;     ///< noise of this run (IMU, pixels)
   std::uint64_t map_seed = 7; ///< the map (fixed across Monte Carlo runs by default)
+  int robot_id = 0;           ///< mixed into every random stream (robots of a team get independent noise)
+  /// Copy of the trajectory moved in the world: G_p' = R_z(world_yaw) G_p + world_offset, R' = R_z(world_yaw) R.
+  double world_yaw = 0.0;
+  Eigen::Vector3d world_offset = Eigen::Vector3d::Zero();
 
   /// EuRoC cam0-like camera (752x480, radial-tangential), extrinsics of EuRoC cam0, zero time offset.
   static vio::CameraCalib default_camera();
@@ -53,8 +62,10 @@ struct TruthState {
 
 class VioSimulator {
 public:
-  /// Throws std::runtime_error if the trajectory file is missing.
+  /// One robot with its own map. Throws std::runtime_error if the trajectory file is missing.
   explicit VioSimulator(const VioSimConfig& config);
+  /// Robots in one world sharing one map (see the header comment); map_seed of the first config is used.
+  static std::vector<VioSimulator> team(const std::vector<VioSimConfig>& configs);
 
   const std::vector<vio::ImuSample>& imu() const { return imu_; }
   const std::vector<vio::CameraFrame>& frames() const { return frames_; }
@@ -68,12 +79,23 @@ public:
   const BsplineSE3& spline() const { return spline_; }
 
 private:
+  struct CamPose {
+    vio::JplQuat q_I_G;
+    Eigen::Vector3d p_G_I;
+  };
+  struct Deferred {};
+  VioSimulator(const VioSimConfig& config, Deferred);  ///< truth, IMU, frame poses; no map, no observations
+  void extend_map(std::vector<Eigen::Vector3d>& map, models::Rng& rng) const;  ///< pass 1
+  void observe(const std::vector<Eigen::Vector3d>& map);                       ///< pass 2
+
   VioSimConfig config_;
   BsplineSE3 spline_;
   double t_start_ = 0.0, t_end_ = 0.0;
   std::vector<vio::ImuSample> imu_;
   std::vector<Eigen::Vector3d> bg_, ba_;  ///< true biases at the IMU samples
   std::vector<vio::CameraFrame> frames_;
+  std::vector<double> t_cams_;
+  std::vector<CamPose> poses_;
   std::vector<Eigen::Vector3d> map_;
 };
 

@@ -1,0 +1,99 @@
+#include "coopnav/vio_sim/team.hpp"
+
+#include "coopnav/models/random.hpp"
+
+namespace coopnav::vio_sim {
+
+std::uint64_t run_seed(std::uint64_t scenario_seed, std::uint64_t run) {
+  return models::mix_seed(scenario_seed, run, 0x7669ULL);  // "vi"
+}
+
+std::vector<VioSimConfig> sim_configs(const io::VioScenario& s, std::uint64_t run) {
+  std::vector<VioSimConfig> out;
+  for (const auto& r : s.robots) {
+    VioSimConfig c;
+    c.trajectory_path = r.trajectory;
+    c.start_offset = s.start;
+    c.start_distance = s.start_distance;
+    c.duration = s.duration > 0.0 ? s.duration : -1.0;
+    c.knot_dt = s.knot_dt;
+    c.cam_rate = s.cam_rate;
+    c.imu_rate = s.imu_rate;
+    c.features_per_frame = s.features_per_frame;
+    c.pixel_sigma = s.pixel_sigma;
+    c.min_depth = s.min_depth;
+    c.max_depth = s.max_depth;
+    c.noise.sigma_g = s.gyro_white;
+    c.noise.sigma_wg = s.gyro_walk;
+    c.noise.sigma_a = s.accel_white;
+    c.noise.sigma_wa = s.accel_walk;
+    if (s.distortion == "equidistant") {
+      // TUM VI cam0 (512x512, equidistant), as in tests/vio.
+      c.camera.model = vio::DistortionModel::kEquidistant;
+      c.camera.zeta << 190.97, 190.97, 254.93, 256.90, 0.0034823, 0.00071503, -0.0020532, 0.00020293;
+      c.camera.width = c.camera.height = 512;
+    }
+    c.seed = run_seed(s.seed, run);
+    c.map_seed = s.seed;
+    c.robot_id = r.id;
+    c.world_yaw = r.yaw;
+    c.world_offset = r.offset;
+    out.push_back(c);
+  }
+  return out;
+}
+
+vio::VioOptions vio_options(const io::VioScenario& s) {
+  vio::VioOptions o;
+  o.noise.sigma_g = s.gyro_white;
+  o.noise.sigma_wg = s.gyro_walk;
+  o.noise.sigma_a = s.accel_white;
+  o.noise.sigma_wa = s.accel_walk;
+  o.max_clones = s.clones;
+  o.msckf.use_fej = s.fej;
+  o.msckf.pixel_sigma = s.estimator_pixel_sigma;
+  o.msckf.chi2_confidence = s.chi2_confidence;
+  o.zupt.enabled = s.zupt;
+  return o;
+}
+
+std::vector<vio::CameraOptions> camera_options(const io::VioScenario& s) {
+  vio::CameraOptions c;
+  c.estimate_time_offset = s.calib_time_offset;
+  c.estimate_extrinsics = s.calib_extrinsics;
+  c.estimate_intrinsics = s.calib_intrinsics;
+  return {c};
+}
+
+InitialSigmas initial_sigmas(const io::VioScenario& s) {
+  InitialSigmas g;
+  g.theta = s.sigma_theta;
+  g.pos = s.sigma_pos;
+  g.vel = s.sigma_vel;
+  g.bg = s.sigma_bg;
+  g.ba = s.sigma_ba;
+  g.t_offset = s.sigma_time_offset;
+  g.ext_theta = s.sigma_ext_theta;
+  g.ext_pos = s.sigma_ext_pos;
+  g.focal = s.sigma_focal;
+  g.center = s.sigma_center;
+  g.dist = s.sigma_distortion;
+  return g;
+}
+
+VioTeam make_team(const io::VioScenario& s, std::uint64_t run) {
+  VioTeam team;
+  const auto configs = sim_configs(s, run);
+  team.sims = VioSimulator::team(configs);
+  team.options = vio_options(s);
+  const auto cams = camera_options(s);
+  const auto sig = initial_sigmas(s);
+  for (std::size_t i = 0; i < team.sims.size(); ++i) {
+    const auto& sim = team.sims[i];
+    team.members.push_back(TeamMember{
+        s.robots[i].id, make_initial_state(sim, sim.t_start(), cams, sig, configs[i].seed, s.perturbation_scale)});
+  }
+  return team;
+}
+
+}  // namespace coopnav::vio_sim

@@ -1,0 +1,134 @@
+// VIO scenarios through the front end: `coopnav mc` (in process) and `coopnav run` (one agent process per robot)
+// give the same estimates for the same run; the summary has RMSE, NEES with the chi-square bounds of the run count,
+// RPE and the time per frame; a broken VIO scenario is refused with file:line: key.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status = -1;
+  std::string output;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(COOPNAV_EXE) + " " + args + " 2>&1";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p)) r.output += buf;
+  const int status = pclose(p);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string scenario(const char* name) { return std::string(COOPNAV_SOURCE_DIR) + "/configs/scenarios/" + name; }
+
+bool have_data() {
+  return std::getenv("COOPNAV_DATA_DIR") ||
+         fs::exists(fs::path(COOPNAV_SOURCE_DIR) / ".." / "shared" / "data" / "trajectories" / "udel_gore.txt");
+}
+
+nlohmann::json load(const fs::path& p) {
+  std::ifstream f(p);
+  return nlohmann::json::parse(f);
+}
+
+/// Columns 0..1 and 2..6 and 13..26 of vio.csv (frame, t, errors, NEES, poses): everything but the timings.
+std::vector<std::string> estimate_columns(const fs::path& csv) {
+  std::ifstream f(csv);
+  std::vector<std::string> out;
+  std::string line;
+  std::getline(f, line);
+  while (std::getline(f, line)) {
+    std::stringstream ss(line);
+    std::string cell, kept;
+    for (int c = 0; std::getline(ss, cell, ','); ++c)
+      if (c < 10 || c > 12) kept += cell + ",";
+    out.push_back(kept);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(CliVio, MonteCarloAndProcessesAgree) {
+  if (!have_data()) GTEST_SKIP() << "trajectory data absent (../shared/data/trajectories or COOPNAV_DATA_DIR)";
+  const fs::path mc = fs::path(::testing::TempDir()) / "cli_vio_mc", pr = fs::path(::testing::TempDir()) / "cli_vio_run";
+  fs::remove_all(mc);
+  fs::remove_all(pr);
+  const auto a = run("mc " + scenario("vio_ci.yaml") + " --runs 2 -j 2 --no-plots --save-run 0 --out " + mc.string());
+  ASSERT_EQ(a.status, 0) << a.output;
+  const auto s = load(mc / "summary.json");
+  EXPECT_EQ(s.at("type"), "vio");
+  EXPECT_EQ(s.at("runs"), 2);
+  ASSERT_EQ(s.at("robots").size(), 2u);
+  for (const auto& [id, r] : s.at("robots").items()) {
+    EXPECT_EQ(r.at("runs"), 2) << id;
+    EXPECT_GT(r.at("frames").get<double>(), 100) << id;
+    EXPECT_GT(r.at("ori_rmse_deg").get<double>(), 0.0);
+    EXPECT_LT(r.at("ori_rmse_deg").get<double>(), 2.0);
+    EXPECT_LT(r.at("pos_rmse_m").get<double>(), 0.5);
+    // bounds of the average of 2 runs of 3-dof NEES: chi2_6(0.025)/2 = 0.61867, chi2_6(0.975)/2 = 7.22469 (scipy)
+    EXPECT_NEAR(r.at("anees_bounds")[0].get<double>(), 0.61867, 1e-4);
+    EXPECT_NEAR(r.at("anees_bounds")[1].get<double>(), 7.22469, 1e-4);
+    EXPECT_EQ(r.at("rpe").size(), 2u);
+    EXPECT_GT(r.at("rpe")[0].at("segments").get<double>(), 100);
+    EXPECT_GT(r.at("ms_per_frame").at("update").get<double>(), 0.0);
+  }
+  EXPECT_TRUE(fs::exists(mc / "timeseries_msckf.csv"));
+  const auto b = run("run " + scenario("vio_ci.yaml") + " --no-plots --out " + pr.string());
+  ASSERT_EQ(b.status, 0) << b.output;
+  const auto t = load(pr / "summary.json");
+  EXPECT_TRUE(t.at("ok").get<bool>());
+  EXPECT_EQ(t.at("processes").size(), 2u);
+  for (const char* id : {"1", "2"}) {
+    const auto mine = estimate_columns(pr / ("agent_" + std::string(id)) / "vio.csv");
+    const auto ref = estimate_columns(mc / "run_0" / ("agent_" + std::string(id)) / "vio.csv");
+    ASSERT_GT(mine.size(), 100u);
+    EXPECT_EQ(mine, ref) << "robot " << id << ": the agent process differs from run 0 in process";
+    EXPECT_TRUE(fs::exists(pr / ("agent_" + std::string(id)) / "estimate.tum"));
+    EXPECT_GT(fs::file_size(pr / ("agent_" + std::string(id)) / "state.csv"), 1000u);
+    // One run: Table II's figure is the mean over frames of |e_k|, the other the RMS; recomputed here from vio.csv.
+    double sum_o = 0, sum_p2 = 0, n = 0;
+    std::ifstream csv(pr / ("agent_" + std::string(id)) / "vio.csv");
+    std::string line;
+    std::getline(csv, line);
+    while (std::getline(csv, line)) {
+      std::stringstream ss(line);
+      std::string cell;
+      std::vector<double> v;
+      while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
+      sum_o += v.at(2);
+      sum_p2 += v.at(3) * v.at(3);
+      n += 1;
+    }
+    const auto& m = t.at("robots").at(id);
+    EXPECT_NEAR(m.at("ori_rmse_deg").get<double>(), sum_o / n, 1e-12);
+    EXPECT_NEAR(m.at("pos_rms_all_m").get<double>(), std::sqrt(sum_p2 / n), 1e-12);
+  }
+}
+
+TEST(CliVio, BrokenScenarioIsRefusedWithFileLineAndKey) {
+  const fs::path f = fs::path(::testing::TempDir()) / "vio_bad.yaml";
+  std::ofstream(f) << "name: bad\ntype: vio\nseed: 1\ntrajectory: ./nothing.txt\nrobots:\n  - id: 1\n";
+  for (const char* cmd : {"mc", "run"}) {
+    const auto r = run(std::string(cmd) + " " + f.string() + (std::string(cmd) == "mc" ? " --runs 1" : "") + " --no-plots");
+    EXPECT_NE(r.status, 0) << cmd;
+    EXPECT_NE(r.output.find(f.string() + ":4: trajectory: trajectory file not found"), std::string::npos) << r.output;
+  }
+  const auto r = run("mc " + scenario("vio_ci.yaml") + " --runs 1 --algorithms imdcl --no-plots");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("a VIO scenario runs 'msckf'"), std::string::npos) << r.output;
+}

@@ -1,0 +1,129 @@
+// VIO scenario YAML (io/vio_scenario.hpp): the shipped files load with Table I, and broken files give
+// "<file>:<line>: <key path>: <expectation>" like the planar loader.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "coopnav/io/vio_scenario.hpp"
+
+using namespace coopnav;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A trajectory file of our own (the loader only checks that it exists), next to the YAML.
+struct Dir {
+  fs::path dir = fs::path(::testing::TempDir()) / "vio_scenario_test";
+  Dir() {
+    fs::create_directories(dir);
+    std::ofstream(dir / "traj.txt") << "0 0 0 0 0 0 0 1\n";
+  }
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  }
+};
+
+const char* kBase =
+    "name: t\n"                                          // 1
+    "type: vio\n"                                        // 2
+    "seed: 3\n"                                          // 3
+    "trajectory: ./traj.txt\n"                           // 4
+    "duration: 20\n"                                     // 5
+    "robots:\n"                                          // 6
+    "  - id: 1\n"                                        // 7
+    "  - id: 2\n"                                        // 8
+    "    offset: {x: 1, y: -1, z: 0.5, yaw_deg: 90}\n"   // 9
+    "estimator:\n"                                       // 10
+    "  clones: 11\n"                                     // 11
+    "  calibration: {time_offset: false}\n"              // 12
+    "initial:\n"                                         // 13
+    "  sigma: {ext_theta_deg: 1.0}\n";                   // 14
+
+std::string replace_line(const std::string& text, int line, const std::string& with) {
+  std::stringstream in(text), out;
+  std::string l;
+  for (int i = 1; std::getline(in, l); ++i) out << (i == line ? with : l) << "\n";
+  return out.str();
+}
+
+}  // namespace
+
+TEST(VioScenario, ParsesWithDefaultsOfTableI) {
+  Dir d;
+  const auto s = io::load_vio_scenario(d.write("ok.yaml", kBase));
+  EXPECT_EQ(s.name, "t");
+  EXPECT_EQ(s.seed, 3u);
+  ASSERT_EQ(s.robots.size(), 2u);
+  EXPECT_EQ(fs::path(s.robots[1].trajectory), (d.dir / "traj.txt").lexically_normal());
+  EXPECT_NEAR(s.robots[1].yaw, M_PI / 2, 1e-15);
+  EXPECT_EQ(s.robots[1].offset, Eigen::Vector3d(1, -1, 0.5));
+  EXPECT_EQ(s.clones, 11);
+  EXPECT_FALSE(s.calib_time_offset);
+  EXPECT_TRUE(s.calib_extrinsics);
+  EXPECT_NEAR(s.sigma_ext_theta, M_PI / 180.0, 1e-15);
+  // Table I defaults
+  EXPECT_DOUBLE_EQ(s.cam_rate, 10.0);
+  EXPECT_DOUBLE_EQ(s.imu_rate, 200.0);
+  EXPECT_EQ(s.features_per_frame, 120);
+  EXPECT_DOUBLE_EQ(s.gyro_white, 1.6968e-4);
+  EXPECT_DOUBLE_EQ(s.gyro_walk, 1.9393e-5);
+  EXPECT_DOUBLE_EQ(s.accel_white, 2.0e-3);
+  EXPECT_DOUBLE_EQ(s.accel_walk, 3.0e-3);
+  EXPECT_DOUBLE_EQ(s.pixel_sigma, 1.0);
+  EXPECT_TRUE(s.fej);
+  EXPECT_TRUE(io::is_vio_scenario(d.write("ok2.yaml", kBase)));
+}
+
+TEST(VioScenario, ShippedScenariosAreVio) {
+  const fs::path dir = fs::path(COOPNAV_SOURCE_DIR) / "configs" / "scenarios";
+  EXPECT_FALSE(io::is_vio_scenario((dir / "kia_fig3.yaml").string()));
+  for (const char* f : {"vio_mh05.yaml", "vio_udel_gore.yaml", "vio_tum_corridor.yaml", "vio_calibration.yaml",
+                        "vio_tumvi_rooms.yaml", "vio_ci.yaml"}) {
+    EXPECT_TRUE(io::is_vio_scenario((dir / f).string())) << f;
+    const fs::path traj = fs::path(COOPNAV_SOURCE_DIR) / ".." / "shared" / "data" / "trajectories";
+    if (!fs::exists(traj) && !std::getenv("COOPNAV_DATA_DIR")) continue;  // the loader needs the trajectories
+    EXPECT_NO_THROW(io::load_vio_scenario((dir / f).string())) << f;
+  }
+}
+
+TEST(VioScenario, ErrorsNameFileLineAndKey) {
+  Dir d;
+  struct Case {
+    int line;
+    const char* with;
+    const char* expect;
+  };
+  const Case cases[] = {
+      {2, "type: planar", ":2: type: expected 'vio', got 'planar'"},
+      {5, "duration: -3", ":5: duration: expected a finite number >= 0, got '-3'"},
+      {4, "trajectory: ./missing.txt", ":4: trajectory: trajectory file not found"},
+      {8, "  - id: 1", ":8: robots[1].id: duplicate robot id 1"},
+      {9, "    offset: {x: 1, yaw: 90}", ":9: robots[1].offset.yaw: unknown key 'yaw'"},
+      {11, "  clones: 1", ":11: estimator.clones: expected an integer in 2..100, got '1'"},
+      {12, "  calibration: {time_offset: maybe}", ":12: estimator.calibration.time_offset: expected true or false"},
+      {14, "  sigma: {ext_theta_deg: 0}", ":14: initial.sigma.ext_theta_deg: expected a finite number > 0"},
+      {3, "seeds: 3", ":3: seeds: unknown key 'seeds'"},
+      {1, "name: [a", "invalid YAML"},
+  };
+  for (const auto& c : cases) {
+    const std::string file = d.write("bad.yaml", replace_line(kBase, c.line, c.with));
+    try {
+      io::load_vio_scenario(file);
+      ADD_FAILURE() << "no error for line " << c.line << ": " << c.with;
+    } catch (const io::ConfigError& e) {
+      const std::string msg = e.what();
+      EXPECT_EQ(msg.rfind(file, 0), 0u) << msg;
+      EXPECT_NE(msg.find(c.expect), std::string::npos) << "got: " << msg << "\nexpected: " << c.expect;
+    }
+  }
+  // missing robots: reported at the map
+  try {
+    io::parse_vio_scenario("name: x\ntype: vio\nseed: 1\n", "m.yaml");
+    ADD_FAILURE();
+  } catch (const io::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("m.yaml:1: robots: missing required key 'robots'"), std::string::npos) << e.what();
+  }
+}
