@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <memory>
+#include <optional>
 
 #include <chrono>
 #include <cstdio>
@@ -17,6 +18,8 @@
 #include "coopnav/eval_run/run_dir.hpp"
 #include "coopnav/io/results.hpp"
 #include "coopnav/io/scenario.hpp"
+#include "coopnav/io/fault_plan.hpp"
+#include "coopnav/process/fault_injector.hpp"
 #include "coopnav/process/launcher.hpp"
 #include "coopnav/process/team_source.hpp"
 #include "coopnav/protocol/agent_node.hpp"
@@ -37,6 +40,7 @@ struct RunOptions {
   int timeout_s = 1800;
   std::string log_level = "warn";
   std::string netns;  ///< run every agent in its own network namespace PREFIX-a<id> (root)
+  std::string fault_plan;  ///< a fault plan (configs/faults/README.md)
 };
 
 std::string netns_script() { return std::string(COOPNAV_SOURCE_DIR) + "/deploy/netns.sh"; }
@@ -126,10 +130,26 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
   spec.timeout = std::chrono::seconds(o.timeout_s);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  std::optional<io::FaultPlan> plan;
+  std::string netns = o.netns;
+  if (!o.fault_plan.empty()) {
+    plan = io::load_fault_plan(o.fault_plan);
+    io::check_fault_plan(*plan, spec.robots, spec.fusion_center);
+    if (plan->needs_network() && netns.empty()) {
+      if (::geteuid() != 0) {
+        throw std::runtime_error("fault plan " + o.fault_plan +
+                                 " has network faults (loss, partition, bandwidth): they need root and network "
+                                 "namespaces (ip netns, nftables); run as root, or use a plan with only kill/restart");
+      }
+      netns = "cnf" + std::to_string(::getpid() % 100000);  // namespaces of this run only
+    }
+    std::filesystem::copy_file(o.fault_plan, dir / "fault_plan.yaml");
+  }
   std::unique_ptr<Namespaces> namespaces;
-  if (!o.netns.empty()) {
+  process::NetworkLayout layout;
+  if (!netns.empty()) {
     // A rehearsal of a team on several hosts: UDP on one interface each, unicast peers, no SHM.
-    namespaces = std::make_unique<Namespaces>(o.netns, *std::max_element(spec.robots.begin(), spec.robots.end()));
+    namespaces = std::make_unique<Namespaces>(netns, *std::max_element(spec.robots.begin(), spec.robots.end()));
     if (spec.qos.empty()) spec.qos = std::string(COOPNAV_SOURCE_DIR) + "/configs/qos/profiles.xml:namespace";
     std::string peers = namespaces->address(0);
     for (int id : spec.robots) peers += "," + namespaces->address(id);
@@ -139,6 +159,13 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
     }
     spec.center_prefix = {"ip", "netns", "exec", namespaces->name(0)};
     spec.center_args = {"--dds-interface", namespaces->address(0), "--dds-peers", peers};
+    for (int id : spec.robots) layout.ns[id] = namespaces->name(id), layout.address[id] = namespaces->address(id);
+    if (spec.fusion_center) layout.ns[0] = namespaces->name(0), layout.address[0] = namespaces->address(0);
+  }
+  std::unique_ptr<process::FaultInjector> injector;
+  if (plan) {
+    injector = std::make_unique<process::FaultInjector>(*plan, layout, dir / "faults.log");
+    spec.on_tick = [&injector](process::TeamControl& team) { injector->tick(team); };
   }
   const long steps = source.num_steps();
   const auto result = process::launch_team(spec, steps, [&](long k, long total) {
@@ -146,20 +173,28 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
   });
   progress_bar(algorithm_name, steps, steps);
   if (::isatty(2)) std::fprintf(stderr, "\n");
+  if (injector) injector->undo_all();
 
   nlohmann::json summary;
   summary["scenario"] = source.name;
   summary["source"] = spec.source_args;
   summary["algorithm"] = algorithm_name;
   summary["qos"] = spec.qos.empty() ? "default" : spec.qos;
-  if (!o.netns.empty()) summary["network_namespaces"] = o.netns;
+  if (!netns.empty()) summary["network_namespaces"] = netns;
+  if (injector) {
+    summary["fault_plan"] = {{"name", plan->name},
+                             {"file", o.fault_plan},
+                             {"description", plan->description},
+                             {"log", injector->log()},
+                             {"never_fired", injector->pending()}};
+  }
   summary["run"] = o.source.run;
   summary["steps"] = steps;
   summary["wall_time_s"] = result.wall_s;
   summary["ok"] = result.ok();
   for (const auto& p : result.processes) {
     summary["processes"][p.name] = {{"exit_code", p.exit_code}, {"wall_time_s", p.wall_s},
-                                    {"killed_by_plan", p.killed_by_plan}};
+                                    {"killed_by_plan", p.killed_by_plan}, {"incarnation", p.incarnation}};
   }
   double msgs = 0, bytes = 0;
   int agents = 0;
@@ -195,7 +230,7 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
     for (const auto& p : result.processes) {
       if (p.exit_code != 0 && !p.killed_by_plan) {
         spdlog::error("{}: {} exited with {} (see {})", algorithm_name, p.name, p.exit_code,
-                      (dir / p.name / "stderr.log").string());
+                      (dir / p.name.substr(0, p.name.find('#')) / "stderr.log").string());
       }
     }
   }
@@ -256,7 +291,12 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--netns", o->netns,
                   "run every process in its own network namespace PREFIX-a<id>, joined by a bridge in "
                   "PREFIX-br (root; profile 'namespace' unless --qos says otherwise); deleted afterwards");
+  cmd->add_option("--fault-plan", o->fault_plan,
+                  "run under a fault plan (configs/faults/*.yaml): loss, partition, bandwidth caps (root, network "
+                  "namespaces), SIGKILL and restart; writes RUN/faults.log")
+      ->check(CLI::ExistingFile);
   cmd->callback([o] {
+    if (!o->fault_plan.empty()) (void)io::load_fault_plan(o->fault_plan);  // a bad plan fails before anything runs
     const auto source = process::load_team_source(o->source);  // fails early, with the file's error
     auto algorithms = o->algorithms;
     if (algorithms.empty()) algorithms = {source.default_algorithm.empty() ? "imdcl" : source.default_algorithm};

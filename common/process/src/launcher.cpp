@@ -27,9 +27,11 @@ struct Child {
   bool running = true;
   ProcessOutcome outcome;
   std::chrono::steady_clock::time_point start;
+  std::vector<std::string> args;  // to start it again
+  std::filesystem::path log;
 };
 
-pid_t spawn(const std::vector<std::string>& args, const std::filesystem::path& log) {
+pid_t spawn(const std::vector<std::string>& args, const std::filesystem::path& log, bool append = false) {
   std::filesystem::create_directories(log.parent_path());
   std::vector<std::string> a = args;
   std::vector<char*> argv;
@@ -37,7 +39,7 @@ pid_t spawn(const std::vector<std::string>& args, const std::filesystem::path& l
   argv.push_back(nullptr);
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | (append ? O_APPEND : O_TRUNC), 0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
   posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
   pid_t pid = -1;
@@ -72,9 +74,74 @@ std::filesystem::path executable_dir() {
   return std::filesystem::canonical("/proc/self/exe").parent_path();
 }
 
+namespace {
+
+class Control final : public TeamControl {
+public:
+  Control(const LaunchSpec& spec, std::vector<Child>& children, std::chrono::steady_clock::time_point t0)
+      : spec_(spec), children_(children), t0_(t0) {}
+  double elapsed_s() const override {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+  long lowest_step() const override {
+    long lowest = -2;
+    for (const auto& c : children_) {
+      if (c.robot < 0 || !c.running) continue;
+      const long n = state_lines(spec_.out_dir / c.name / "state.csv") - 1;
+      lowest = lowest == -2 ? n : std::min(lowest, n);
+    }
+    return lowest == -2 ? -1 : std::max(-1L, lowest);
+  }
+  long steps_of(int id) const override {
+    return state_lines(spec_.out_dir / ("agent_" + std::to_string(id)) / "state.csv") - 1;
+  }
+  bool running(int id) const override {
+    const Child* c = find(id);
+    return c && c->running;
+  }
+  bool kill(int id) override {
+    Child* c = find(id);
+    if (!c || !c->running) return false;
+    ::kill(c->pid, SIGKILL);
+    c->outcome.killed_by_plan = true;
+    return true;
+  }
+  bool restart(int id, const std::vector<std::string>& extra_args) override {
+    Child* old = find(id);
+    if (!old || old->running) return false;
+    Child c = *old;
+    c.args.insert(c.args.end(), extra_args.begin(), extra_args.end());
+    c.outcome = ProcessOutcome{};
+    c.outcome.robot = old->outcome.robot;
+    c.outcome.incarnation = old->outcome.incarnation + 1;
+    c.name = old->name;
+    c.running = true;
+    c.pid = spawn(c.args, c.log, /*append=*/true);
+    c.start = std::chrono::steady_clock::now();
+    children_.push_back(c);
+    return true;
+  }
+
+private:
+  Child* find(int id) {  // the latest incarnation
+    for (auto it = children_.rbegin(); it != children_.rend(); ++it) {
+      if ((id == 0 && it->robot < 0) || (id > 0 && it->robot == id)) return &*it;
+    }
+    return nullptr;
+  }
+  const Child* find(int id) const { return const_cast<Control*>(this)->find(id); }
+
+  const LaunchSpec& spec_;
+  std::vector<Child>& children_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+}  // namespace
+
 LaunchResult launch_team(const LaunchSpec& spec, long total_steps, const ProgressCallback& progress) {
   LaunchResult result;
   std::vector<Child> children;
+  children.reserve(spec.robots.size() + 16);
   const auto t0 = std::chrono::steady_clock::now();
   auto common_args = [&](std::vector<std::string>& a) {
     if (spec.source_args.empty()) {
@@ -96,7 +163,9 @@ LaunchResult launch_team(const LaunchSpec& spec, long total_steps, const Progres
     a.insert(a.end(), spec.center_args.begin(), spec.center_args.end());
     Child c;
     c.name = "fusion_center";
-    c.pid = spawn(a, spec.out_dir / "fusion_center" / "stderr.log");
+    c.args = a;
+    c.log = spec.out_dir / "fusion_center" / "stderr.log";
+    c.pid = spawn(a, c.log);
     c.start = std::chrono::steady_clock::now();
     children.push_back(c);
   }
@@ -113,10 +182,14 @@ LaunchResult launch_team(const LaunchSpec& spec, long total_steps, const Progres
     Child c;
     c.name = "agent_" + std::to_string(id);
     c.robot = id;
-    c.pid = spawn(a, spec.out_dir / c.name / "stderr.log");
+    c.outcome.robot = id;
+    c.args = a;
+    c.log = spec.out_dir / c.name / "stderr.log";
+    c.pid = spawn(a, c.log);
     c.start = std::chrono::steady_clock::now();
     children.push_back(c);
   }
+  Control control(spec, children, t0);
 
   bool killed_planned = false;
   auto last_progress = std::chrono::steady_clock::now() - std::chrono::seconds(1);
@@ -134,6 +207,10 @@ LaunchResult launch_team(const LaunchSpec& spec, long total_steps, const Progres
       } else {
         any = true;
       }
+    }
+    if (spec.on_tick && !result.interrupted && !result.timed_out) {
+      spec.on_tick(control);
+      for (const auto& c : children) any = any || c.running;  // a restart
     }
     if (!any) break;
     if (g_interrupt && !result.interrupted) {
@@ -175,7 +252,7 @@ LaunchResult launch_team(const LaunchSpec& spec, long total_steps, const Progres
   std::signal(SIGINT, old_int);
   std::signal(SIGTERM, old_term);
   for (auto& c : children) {
-    c.outcome.name = c.name;
+    c.outcome.name = c.name + (c.outcome.incarnation > 0 ? "#" + std::to_string(c.outcome.incarnation) : "");
     result.processes.push_back(c.outcome);
   }
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -13,6 +13,23 @@
 
 namespace coopnav::process {
 
+/// What a fault plan may do to a running team (given to LaunchSpec::on_tick).
+class TeamControl {
+public:
+  virtual ~TeamControl() = default;
+  /// Seconds since the first process was started.
+  virtual double elapsed_s() const = 0;
+  /// Lowest step completed by a running agent (state.csv), -1 before the first one.
+  virtual long lowest_step() const = 0;
+  /// Steps completed by robot `id` (its state.csv, -1 if absent).
+  virtual long steps_of(int id) const = 0;
+  virtual bool running(int id) const = 0;  ///< robot id, 0 = the fusion center
+  /// SIGKILL of robot `id` (0 = the fusion center); false if it was not running.
+  virtual bool kill(int id) = 0;
+  /// Starts robot `id` again with its original arguments plus `extra_args`; false if it is running.
+  virtual bool restart(int id, const std::vector<std::string>& extra_args) = 0;
+};
+
 struct LaunchSpec {
   std::filesystem::path bin_dir;       ///< where coopnav-agent and coopnav-fusion-center are
   std::filesystem::path scenario;      ///< --scenario for every process (or use source_args)
@@ -39,12 +56,16 @@ struct LaunchSpec {
   /// SIGKILL the fusion center once robot `kill_center_after_robot` reached step `kill_at_step`.
   bool kill_center = false;
   std::chrono::seconds timeout{600};
+  /// Called about every 50 ms while the team runs (fault plans: common/process/fault_injector.hpp).
+  std::function<void(TeamControl&)> on_tick;
 };
 
 struct ProcessOutcome {
   std::string name;        ///< "agent_3", "fusion_center"
   int exit_code = -1;      ///< exit status, or -signal if killed by a signal
   bool killed_by_plan = false;
+  int robot = -1;          ///< robot id, -1 for the fusion center
+  int incarnation = 0;     ///< 0: first start; n: n-th restart
   double wall_s = 0.0;
 };
 
