@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <optional>
 #include <thread>
 
 #include "coopnav/io/results.hpp"
@@ -36,7 +37,8 @@ int main(int argc, char** argv) {
   std::string algorithm_name, out_dir = "runs/agent", log_level = "info";
   int id = 0;
   process::SourceOptions source_options;
-  double pace = 0.0, stall_timeout = 60.0, startup_timeout = 30.0, finish_timeout = 10.0;
+  double pace = 0.0, stall_timeout = 60.0, startup_timeout = 30.0, finish_timeout = 10.0, join_timeout = 30.0;
+  bool resume = false;
   process::DdsCliOptions dds;
   process::add_source_options(app, source_options);
   app.add_option("--id", id, "this robot's id")->required();
@@ -47,11 +49,17 @@ int main(int argc, char** argv) {
   app.add_option("--startup-timeout", startup_timeout, "a peer never discovered within this many seconds is lost");
   app.add_option("--finish-timeout", finish_timeout, "at the end, wait this long for peers to finish");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
+  app.add_flag("--resume", resume,
+               "restart after a crash: continue from the last line of RUN/agent_<id>/state.csv and ask the team "
+               "to admit this robot again (docs/RELIABILITY_faults.md)");
+  app.add_option("--join-timeout", join_timeout,
+                 "a robot cut off from the team (or restarted) that is not admitted within this many seconds goes on "
+                 "alone by dead reckoning");
   process::add_dds_options(app, dds);
   CLI11_PARSE(app, argc, argv);
 
   const auto files_dir = io::agent_dir(out_dir, id);
-  process::setup_logging(log_level, files_dir / "agent.log");
+  process::setup_logging(log_level, files_dir / "agent.log", resume);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   const auto wall_start = Clock::now();
@@ -63,10 +71,21 @@ int main(int argc, char** argv) {
         !algorithm_name.empty() ? algorithm_name
                                 : (source.default_algorithm.empty() ? "imdcl" : source.default_algorithm));
     const auto ids = source.robot_ids();
-    const auto& team = input.team;
+    auto team = input.team;
+    team.incarnation = process::next_incarnation(files_dir);  // (incarnation << 32) | counter in every seq
     estimation::RobotInit self;
     for (const auto& r : input.robots) {
       if (r.id == id) self = r;
+    }
+    if (!self.motion) throw std::runtime_error("robot " + std::to_string(id) + " is not in the scenario");
+    const int n = self.motion->state_dim();
+    std::optional<io::ResumePoint> resumed;
+    if (resume) {
+      resumed = io::prepare_resume(out_dir, id, n);
+      self.x0 = resumed->x;
+      self.P0 = resumed->P;
+      spdlog::warn("agent {}: restarted (incarnation {}): resuming from step {} of state.csv", id, team.incarnation,
+                   resumed->step);
     }
     const auto& steps = input.steps;
     const auto truth_it = input.truth.find(id);
@@ -75,7 +94,8 @@ int main(int argc, char** argv) {
     transport::DdsBus bus(process::dds_config(dds, id, process::agent_participant_name(id)));
     transport::MessageValidator validator(input.description);
     validator.set_current_step(0);  // from the start, a message far from our step is refused
-    auto node = protocol::make_agent_node(algorithm, team, self, 0, 0.0, bus, validator);
+    auto node = protocol::make_agent_node(algorithm, team, self, resumed ? resumed->step : 0,
+                                          resumed ? resumed->t : 0.0, bus, validator);
 
     std::map<std::string, int> watched;
     for (int peer : ids) {
@@ -105,32 +125,38 @@ int main(int argc, char** argv) {
     };
     const bool alone = algorithm == protocol::Algorithm::DeadReckoning;  // needs no one, and no one needs it
     const auto barrier_start = Clock::now();
-    while (!alone && !matched() && Clock::now() - barrier_start < std::chrono::duration<double>(startup_timeout) && !g_stop) {
+    while (!alone && !resumed && !matched() && Clock::now() - barrier_start < std::chrono::duration<double>(startup_timeout) && !g_stop) {
       bus.poll(std::chrono::milliseconds(10));
     }
-    if (!alone && !matched()) spdlog::warn("agent {}: not every peer matched after {} s; starting anyway", id, startup_timeout);
+    if (!alone && !resumed && !matched()) spdlog::warn("agent {}: not every peer matched after {} s; starting anyway", id, startup_timeout);
     const auto settle = Clock::now();
     while (Clock::now() - settle < std::chrono::milliseconds(300)) bus.poll(std::chrono::milliseconds(10));
     bus.enable_injected_loss(true);  // --dds-loss: the link degrades once the team has formed
     spdlog::debug("agent {}: team matched after {:.3f} s", id,
                   std::chrono::duration<double>(Clock::now() - barrier_start).count());
 
-    const int n = self.motion->state_dim();
-    io::AgentFiles files(out_dir, id, n, has_truth);
+    io::AgentFiles files(out_dir, id, n, has_truth, resumed.has_value());
     auto record = [&](const protocol::StepEstimate& e) {
       files.estimate.write_pose2(e.t, e.x.head<3>());
       files.state.write(e.t, e.step, e.x, e.P);
       if (has_truth) files.truth->write_pose2(e.t, truth_it->second.at(static_cast<std::size_t>(e.step)).head<3>());
     };
-    record(node->estimate());
+    if (!resumed) record(node->estimate());
+    if (resumed) node->rejoin();
     spdlog::info("agent {}: {} on {}, {} steps, profile {}", id, protocol::to_string(algorithm), source.name,
                  steps.size(), dds.qos.empty() ? "default" : dds.qos);
 
+    auto last_idle = Clock::now();
     auto check_peers = [&] {
+      for (int back : node->take_readmitted()) monitor.readmit(back);
       for (int lost : monitor.newly_lost()) {
         if (peers_done.count(lost)) continue;
         spdlog::warn("agent {}: peer {} lost (liveliness)", id, lost);
         node->peer_lost(lost);
+      }
+      if (Clock::now() - last_idle > std::chrono::milliseconds(500)) {
+        node->idle();
+        last_idle = Clock::now();
       }
     };
 
@@ -138,6 +164,7 @@ int main(int argc, char** argv) {
     auto last_status = Clock::now();
     for (const auto& step : steps) {
       if (g_stop) throw std::runtime_error("interrupted");
+      if (resumed && step.step <= resumed->step) continue;
       if (!input.in_team(id, step.step)) {
         spdlog::info("agent {}: leaves the team at step {}", id, step.step);
         break;
@@ -150,10 +177,14 @@ int main(int argc, char** argv) {
       if (step.odometry.empty()) throw std::runtime_error("no odometry at step " + std::to_string(step.step));
       node->start_step(step.odometry.front(), step.measurements);
       auto progress = Clock::now();
+      const auto step_start = Clock::now();
       while (!node->step_done()) {
         if (g_stop) throw std::runtime_error("interrupted");
         if (bus.poll(std::chrono::milliseconds(5)) > 0) progress = Clock::now();
         check_peers();
+        if (node->joining() && Clock::now() - step_start > std::chrono::duration<double>(join_timeout)) {
+          node->give_up_joining();
+        }
         if (Clock::now() - progress > std::chrono::duration<double>(stall_timeout)) {
           throw std::runtime_error("no progress for " + std::to_string(stall_timeout) + " s: " + node->status());
         }
@@ -187,6 +218,12 @@ int main(int argc, char** argv) {
     t["rejections"] = validator.rejections();
     t["gate_rejections"] = node->gate_rejections();
     t["lost_peers"] = std::vector<int>(monitor.lost().begin(), monitor.lost().end());
+    t["incarnation"] = team.incarnation;
+    t["resumed_from_step"] = resumed ? resumed->step : -1;
+    t["peer_restarts_seen"] = validator.new_incarnations();
+    nlohmann::json membership = nlohmann::json::array();
+    for (const auto& e : node->membership()) membership.push_back({{"step", e.step}, {"robot", e.robot}, {"event", e.event}});
+    t["membership"] = membership;
     t["injected_loss"] = {{"percent", dds.loss_percent}, {"dropped", bus.injected_drops()},
                           {"passed", bus.injected_passes()}};
     t["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();

@@ -42,7 +42,8 @@ int main(int argc, char** argv) {
   const auto wall_start = Clock::now();
   try {
     const auto source = process::load_team_source(source_options);
-    const auto& team = source.input.team;
+    auto team = source.input.team;
+    team.incarnation = process::next_incarnation(dir);
     transport::DdsBus bus(process::dds_config(dds, 0, process::kFusionCenterName));
     transport::MessageValidator validator(source.input.description);
     validator.set_current_step(0);  // from the start, a message far from our step is refused

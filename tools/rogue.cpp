@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <ctime>
 #include <map>
 
 #include "coopnav/process/process.hpp"
@@ -74,7 +75,10 @@ int main(int argc, char** argv) {
     };
     const auto bad3 = transport::to_msg(Eigen::MatrixXd::Identity(2, 3));
     auto eye = [](int n) { return transport::to_msg(Eigen::MatrixXd::Identity(n, n)); };
-    const std::uint64_t far = 1ull << 40;
+    // Sequence numbers are (incarnation << 32) | counter (protocol::StampedPublisher): a jump of 2^30 within
+    // the victim's incarnation, and an incarnation a year ahead of the clock, are both far-future.
+    const std::uint64_t far = 1ull << 30;
+    const std::uint64_t future_incarnation = static_cast<std::uint64_t>(std::time(nullptr) + 365LL * 86400) << 32;
     std::map<std::string, long> sent;
     const auto start = Clock::now();
     long bursts = 0;
@@ -84,7 +88,9 @@ int main(int argc, char** argv) {
       stamp(h, 77, 1, 1);
       h.role(msg::AGENT);
       bus.publish(h), ++sent["unknown_robot"];
-      stamp(h, victim, far, 1);
+      stamp(h, victim, next(msg::Heartbeat{}) + far, 1);
+      bus.publish(h), ++sent["future_sequence"];
+      stamp(h, victim, future_incarnation | 1u, 1);
       bus.publish(h), ++sent["future_sequence"];
       if (seen_heartbeat) bus.publish(*seen_heartbeat), ++sent["replayed_sequence"];
       stamp(h, victim, next(msg::Heartbeat{}), 1);

@@ -166,3 +166,89 @@ TEST(Validation, GuardCountsAndDropsBeforeTheCallback) {
   EXPECT_EQ(v.rejections().at("not_finite"), 1u);
   EXPECT_EQ(v.rejections().at("replayed_sequence"), 1u);
 }
+
+// seq = (incarnation << 32) | counter: a restarted sender (higher incarnation, counter from 1 again) is
+// accepted; every message of its previous incarnation is then a replay; an incarnation ahead of the clock
+// is refused.
+TEST(Validation, NewIncarnationAcceptedOldOneReplayed) {
+  const long long now = 1'800'000'000;
+  transport::MessageValidator v(team3());
+  v.set_clock([now] { return now; });
+  auto seq = [](std::uint64_t incarnation, std::uint64_t counter) { return (incarnation << 32) | counter; };
+  const std::uint64_t first = now - 100, second = now - 10;
+  EXPECT_FALSE(v.check(good_update(seq(first, 1))));
+  EXPECT_FALSE(v.check(good_update(seq(first, 2))));
+  EXPECT_FALSE(v.check(good_update(seq(first, 3))));
+  // The robot restarts: its counter starts at 1 again under a new incarnation.
+  EXPECT_FALSE(v.check(good_update(seq(second, 1)))) << "a restarted sender must be accepted";
+  EXPECT_EQ(v.new_incarnations(), 1u);
+  EXPECT_FALSE(v.check(good_update(seq(second, 2))));
+  // Replays of the old life, even with a counter never used in it, and of the new life, are refused.
+  for (const auto s : {seq(first, 3), seq(first, 4), seq(first, 1000), seq(second, 2), seq(second, 1)}) {
+    const auto r = v.check(good_update(s));
+    ASSERT_TRUE(r) << s;
+    EXPECT_EQ(r->category, "replayed_sequence") << r->detail;
+  }
+  // Within an incarnation the jump limit still holds; a first counter of 0 is not a valid sequence.
+  auto r = v.check(good_update(seq(second, 2 + 2'000'000)));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->category, "future_sequence");
+  r = v.check(good_update(seq(now - 5, 0)));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->category, "replayed_sequence");
+  // An incarnation from the future (forged, or a clock far ahead) is refused, also as a first message.
+  r = v.check(good_update(seq(now + 3600, 1)));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->category, "future_sequence");
+  auto other = good_measurement(seq(now + 3600, 1));
+  r = v.check(other);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->category, "future_sequence");
+  EXPECT_FALSE(v.check(good_update(seq(second, 3))));
+  EXPECT_EQ(v.new_incarnations(), 1u);
+}
+
+TEST(Validation, RejoinHeartbeatAndTeamSnapshot) {
+  transport::MessageValidator v(team3());
+  msg::Heartbeat h;
+  h.sender(2);
+  h.seq(1);
+  h.step(4);
+  h.role(msg::AGENT);
+  h.admit(2);  // "admit me"
+  EXPECT_FALSE(v.check(h));
+  h.seq(2);
+  h.admit(3);
+  EXPECT_FALSE(v.check(h));
+  h.seq(3);
+  h.admit(9);
+  auto r = v.check(h);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->category, "unknown_robot");
+  msg::TeamSnapshot s;
+  s.sender(1);
+  s.seq(1);
+  s.step(4);
+  s.admitted(3);
+  s.members({1, 2, 3});
+  s.pair_first({1});
+  s.pair_second({2});
+  s.Pi({to_msg(Eigen::MatrixXd::Identity(3, 3))});
+  EXPECT_FALSE(v.check(s));
+  auto bad = s;
+  bad.seq(2);
+  bad.members({1, 2});
+  ASSERT_TRUE(v.check(bad));
+  EXPECT_EQ(v.check(bad)->category, "bad_value");
+  bad = s;
+  bad.seq(3);
+  bad.Pi({to_msg(Eigen::MatrixXd::Identity(2, 3))});
+  ASSERT_TRUE(v.check(bad));
+  EXPECT_EQ(v.check(bad)->category, "wrong_size");
+  bad = s;
+  bad.seq(4);
+  bad.pair_first({2});
+  bad.pair_second({1});
+  ASSERT_TRUE(v.check(bad));
+  EXPECT_EQ(v.check(bad)->category, "bad_value");
+}

@@ -158,4 +158,29 @@ void CentralizedEkf::remove_robot(int id) {
   recompute_offsets();
 }
 
+void CentralizedEkf::add_robot(const RobotInit& r, long step, double t) {
+  if (has_robot(r.id)) throw std::invalid_argument("CentralizedEkf::add_robot: robot " + std::to_string(r.id) + " is in");
+  if (!r.motion) throw std::invalid_argument("CentralizedEkf::add_robot: no motion model");
+  const int d = r.motion->state_dim();
+  if (r.x0.size() != d || r.P0.rows() != d || r.P0.cols() != d) {
+    throw std::invalid_argument("CentralizedEkf::add_robot: x/P do not match the motion model");
+  }
+  RobotBlock b{r.id, 0, d, r.motion, StepClock{step, t}};
+  auto pos = std::find_if(blocks_.begin(), blocks_.end(), [&](const RobotBlock& o) { return o.id > r.id; });
+  const int o = pos == blocks_.end() ? static_cast<int>(x_.size()) : pos->offset;
+  const int n = static_cast<int>(x_.size()), rest = n - o;
+  Eigen::VectorXd x(n + d);
+  x << x_.head(o), r.x0, x_.tail(rest);
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n + d, n + d);  // P_ij = 0 with every other robot
+  P.topLeftCorner(o, o) = P_.topLeftCorner(o, o);
+  P.topRightCorner(o, rest) = P_.topRightCorner(o, rest);
+  P.bottomLeftCorner(rest, o) = P_.bottomLeftCorner(rest, o);
+  P.bottomRightCorner(rest, rest) = P_.bottomRightCorner(rest, rest);
+  P.block(o, o, d, d) = r.P0;
+  x_ = std::move(x);
+  P_ = std::move(P);
+  blocks_.insert(pos, b);
+  recompute_offsets();
+}
+
 }  // namespace coopnav::estimation

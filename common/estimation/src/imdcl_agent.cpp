@@ -202,6 +202,26 @@ void ImdclAgent::remove_robot(int id) {
   team_.erase(std::find_if(team_.begin(), team_.end(), [&](const TeamMember& m) { return m.id == id; }));
 }
 
+void ImdclAgent::add_robot(const TeamMember& m) {
+  if (in_team(m.id)) throw std::invalid_argument("ImdclAgent::add_robot: robot " + std::to_string(m.id) + " is in");
+  if (m.dim <= 0) throw std::invalid_argument("ImdclAgent::add_robot: state size must be > 0");
+  for (const TeamMember& o : team_) {
+    const int a = std::min(o.id, m.id), b = std::max(o.id, m.id);
+    pi_.emplace(std::make_pair(a, b), Eigen::MatrixXd::Zero(a == m.id ? m.dim : o.dim, b == m.id ? m.dim : o.dim));
+  }
+  team_.insert(std::find_if(team_.begin(), team_.end(), [&](const TeamMember& o) { return o.id > m.id; }), m);
+}
+
+void ImdclAgent::set_Pi(int j, int l, const Eigen::MatrixXd& pi) {
+  if (j == l || !in_team(j) || !in_team(l)) throw std::invalid_argument("ImdclAgent::set_Pi: not a pair of the team");
+  const bool swap = j > l;
+  const int a = swap ? l : j, b = swap ? j : l;
+  if (pi.rows() != (swap ? dim_of(b) : dim_of(a)) || pi.cols() != (swap ? dim_of(a) : dim_of(b)) || !pi.allFinite()) {
+    throw std::invalid_argument("ImdclAgent::set_Pi: wrong size or not finite");
+  }
+  pi_[{a, b}] = swap ? Eigen::MatrixXd(pi.transpose()) : pi;
+}
+
 std::size_t ImdclAgent::storage_bytes() const {
   std::size_t bytes = doubles_bytes(x_) + doubles_bytes(P_) + doubles_bytes(Phi_);
   for (const auto& [pair, pi] : pi_) bytes += doubles_bytes(pi);

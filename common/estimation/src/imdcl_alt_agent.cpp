@@ -180,6 +180,13 @@ void ImdclAltAgent::remove_robot(int id) {
   team_.erase(std::find_if(team_.begin(), team_.end(), [&](const TeamMember& m) { return m.id == id; }));
 }
 
+void ImdclAltAgent::add_robot(const TeamMember& m) {
+  if (m.id == id_ || pi_.count(m.id)) throw std::invalid_argument("ImdclAltAgent::add_robot: robot is in");
+  if (m.dim <= 0) throw std::invalid_argument("ImdclAltAgent::add_robot: state size must be > 0");
+  pi_.emplace(m.id, Eigen::MatrixXd::Zero(x_.size(), m.dim));
+  team_.insert(std::find_if(team_.begin(), team_.end(), [&](const TeamMember& o) { return o.id > m.id; }), m);
+}
+
 std::size_t ImdclAltAgent::storage_bytes() const {
   std::size_t bytes = doubles_bytes(x_) + doubles_bytes(P_) + doubles_bytes(Phi_);
   for (const auto& [j, pi] : pi_) bytes += doubles_bytes(pi);

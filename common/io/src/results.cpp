@@ -2,13 +2,15 @@
 
 #include <cmath>
 #include <fstream>
+#include <sstream>
+#include <vector>
 #include <stdexcept>
 
 namespace coopnav::io {
 
-LineFile::LineFile(const std::filesystem::path& path) : path_(path) {
+LineFile::LineFile(const std::filesystem::path& path, bool append) : path_(path) {
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-  file_ = std::fopen(path.c_str(), "w");
+  file_ = std::fopen(path.c_str(), append ? "a" : "w");
   if (!file_) throw std::runtime_error("cannot write " + path.string());
 }
 
@@ -36,8 +38,9 @@ void TumWriter::write_pose2(double t, const Eigen::Vector3d& pose) {
   file_.write_line(line);
 }
 
-StateCsvWriter::StateCsvWriter(const std::filesystem::path& path, int state_dim)
-    : file_(path), n_(state_dim) {
+StateCsvWriter::StateCsvWriter(const std::filesystem::path& path, int state_dim, bool append)
+    : file_(path, append), n_(state_dim) {
+  if (append) return;
   std::string header = "t,step";
   for (int i = 0; i < n_; ++i) header += ",x" + std::to_string(i);
   for (int i = 0; i < n_; ++i)
@@ -61,11 +64,65 @@ std::filesystem::path agent_dir(const std::filesystem::path& run_dir, int robot_
   return run_dir / ("agent_" + std::to_string(robot_id));
 }
 
-AgentFiles::AgentFiles(const std::filesystem::path& run_dir, int robot_id, int state_dim, bool with_truth)
+AgentFiles::AgentFiles(const std::filesystem::path& run_dir, int robot_id, int state_dim, bool with_truth, bool append)
     : dir(agent_dir(run_dir, robot_id)),
-      estimate(dir / "estimate.tum"),
-      state(dir / "state.csv", state_dim),
-      truth(with_truth ? std::make_unique<TumWriter>(dir / "truth.tum") : nullptr) {}
+      estimate(dir / "estimate.tum", append),
+      state(dir / "state.csv", state_dim, append),
+      truth(with_truth ? std::make_unique<TumWriter>(dir / "truth.tum", append) : nullptr) {}
+
+namespace {
+/// The complete lines of a file (a last line without its newline is torn: dropped).
+std::vector<std::string> complete_lines(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  std::vector<std::string> lines;
+  std::string line;
+  while (std::getline(f, line)) {
+    if (f.eof()) break;  // no newline after it
+    lines.push_back(line);
+  }
+  return lines;
+}
+void rewrite(const std::filesystem::path& p, const std::vector<std::string>& lines, std::size_t keep) {
+  const auto tmp = p.string() + ".tmp";
+  {
+    std::ofstream f(tmp);
+    for (std::size_t i = 0; i < std::min(keep, lines.size()); ++i) f << lines[i] << "\n";
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+  }
+  std::filesystem::rename(tmp, p);
+}
+}  // namespace
+
+ResumePoint prepare_resume(const std::filesystem::path& run_dir, int robot_id, int n) {
+  const auto dir = agent_dir(run_dir, robot_id);
+  const auto state = dir / "state.csv";
+  const auto lines = complete_lines(state);
+  if (lines.size() < 2) throw std::runtime_error(state.string() + ": no complete state line to resume from");
+  ResumePoint r;
+  std::vector<double> v;
+  std::stringstream ss(lines.back());
+  for (std::string tok; std::getline(ss, tok, ',');) {
+    try {
+      v.push_back(std::stod(tok));
+    } catch (const std::exception&) {
+      throw std::runtime_error(state.string() + ":" + std::to_string(lines.size()) + ": not a number: '" + tok + "'");
+    }
+  }
+  if (static_cast<int>(v.size()) != 2 + n + n * n) {
+    throw std::runtime_error(state.string() + ":" + std::to_string(lines.size()) + ": expected " +
+                             std::to_string(2 + n + n * n) + " values, got " + std::to_string(v.size()));
+  }
+  r.t = v[0];
+  r.step = static_cast<long>(v[1]);
+  r.x = Eigen::Map<Eigen::VectorXd>(v.data() + 2, n);
+  r.P = Eigen::Map<Eigen::Matrix<double, -1, -1, Eigen::RowMajor>>(v.data() + 2 + n, n, n);
+  r.rows = static_cast<long>(lines.size()) - 1;
+  rewrite(state, lines, lines.size());
+  for (const char* name : {"estimate.tum", "truth.tum"}) {
+    if (std::filesystem::exists(dir / name)) rewrite(dir / name, complete_lines(dir / name), static_cast<std::size_t>(r.rows));
+  }
+  return r;
+}
 
 void write_json_atomic(const std::filesystem::path& path, const nlohmann::json& j) {
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());

@@ -1,5 +1,9 @@
 #include "coopnav/process/process.hpp"
 
+#include <algorithm>
+#include <ctime>
+#include <fstream>
+
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -32,17 +36,30 @@ transport::DdsConfig dds_config(const DdsCliOptions& o, int participant_id, cons
 
 std::string agent_participant_name(int id) { return "coopnav-agent-" + std::to_string(id); }
 
-void setup_logging(const std::string& level, const std::filesystem::path& file) {
+void setup_logging(const std::string& level, const std::filesystem::path& file, bool append) {
   std::vector<spdlog::sink_ptr> sinks;
   sinks.push_back(std::make_shared<spdlog::sinks::stderr_color_sink_mt>());
   if (!file.empty()) {
     if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
-    sinks.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(file.string(), true));
+    sinks.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(file.string(), !append));
   }
   auto logger = std::make_shared<spdlog::logger>("coopnav", sinks.begin(), sinks.end());
   logger->set_level(spdlog::level::from_str(level));
   logger->flush_on(spdlog::level::info);
   spdlog::set_default_logger(logger);
+}
+
+std::uint32_t next_incarnation(const std::filesystem::path& dir) {
+  std::uint64_t previous = 0;
+  {
+    std::ifstream f(dir / "incarnation");
+    if (f) f >> previous;
+  }
+  const auto now = static_cast<std::uint64_t>(std::time(nullptr));
+  const auto inc = static_cast<std::uint32_t>(std::max(now, previous + 1));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "incarnation") << inc << "\n";
+  return inc;
 }
 
 PeerMonitor::PeerMonitor(const transport::DdsBus& bus, std::map<std::string, int> peers_by_name,

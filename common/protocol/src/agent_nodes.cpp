@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <sstream>
+#include <utility>
 #include <stdexcept>
 
 #include "coopnav/estimation/dead_reckoning.hpp"
@@ -68,6 +69,30 @@ struct ImdclTraits {
     if (!s.r_bar().empty()) e.apply(s);  // every agent applies (26), (27)
   }
   static void remove(Estimator& e, int id) { e.remove_robot(id); }
+  static void add(Estimator& e, const estimation::TeamMember& m) { e.add_robot(m); }
+  /// The leader's copy of every Pi pair (TeamSnapshot).
+  static void fill_snapshot(const Estimator& e, msg::TeamSnapshot& s) {
+    const auto team = e.team();
+    for (std::size_t a = 0; a < team.size(); ++a) {
+      for (std::size_t b = a + 1; b < team.size(); ++b) {
+        s.pair_first().push_back(static_cast<uint32_t>(team[a]));
+        s.pair_second().push_back(static_cast<uint32_t>(team[b]));
+        s.Pi().push_back(transport::to_msg(e.Pi(team[a], team[b])));
+      }
+    }
+  }
+  /// The joiner's new estimator: its own estimate, Phi = I, Pi pairs with it = 0 (no cross-covariance),
+  /// every other pair copied from the leader (every member's copy of Pi is the same).
+  static Estimator rejoin(const TeamConfig& t, estimation::RobotInit self, const std::vector<estimation::TeamMember>& members,
+                          long step, double t0, const msg::TeamSnapshot& s) {
+    const int me = self.id;
+    Estimator e(std::move(self), members, step, t0, t.gate);
+    for (std::size_t i = 0; i < s.Pi().size(); ++i) {
+      const int j = static_cast<int>(s.pair_first()[i]), l = static_cast<int>(s.pair_second()[i]);
+      if (j != me && l != me) e.set_Pi(j, l, transport::to_eigen(s.Pi()[i]));
+    }
+    return e;
+  }
 };
 
 struct ImdclAltTraits {
@@ -90,6 +115,12 @@ struct ImdclAltTraits {
     if (!s.r_bar().empty()) e.apply(s);  // (33a)-(33c)
   }
   static void remove(Estimator& e, int id) { e.remove_robot(id); }
+  static void add(Estimator& e, const estimation::TeamMember& m) { e.add_robot(m); }
+  static void fill_snapshot(const Estimator&, msg::TeamSnapshot&) {}  // each agent holds only its own Pi row (28)
+  static Estimator rejoin(const TeamConfig& t, estimation::RobotInit self, const std::vector<estimation::TeamMember>& members,
+                          long step, double t0, const msg::TeamSnapshot&) {
+    return Estimator(std::move(self), members, step, t0, t.gate);  // (28) Phi = I, Pi_ij = 0
+  }
 };
 
 struct CiTraits {
@@ -113,6 +144,12 @@ struct CiTraits {
     if (static_cast<int>(s.target()) == e.id() && !s.x().empty()) e.apply(s);
   }
   static void remove(Estimator&, int) {}
+  static void add(Estimator&, const estimation::TeamMember&) {}
+  static void fill_snapshot(const Estimator&, msg::TeamSnapshot&) {}
+  static Estimator rejoin(const TeamConfig& t, estimation::RobotInit self, const std::vector<estimation::TeamMember>&,
+                          long step, double t0, const msg::TeamSnapshot&) {
+    return Estimator(std::move(self), step, t0, t.ci);
+  }
 };
 
 // ---------------------------------------------------------------------------------------------------
@@ -125,12 +162,16 @@ public:
   OrderedUpdateNode(const TeamConfig& team, estimation::RobotInit self, long step0, double t0,
                     transport::Bus& bus, transport::MessageValidator& validator)
       : id_(self.id),
+        motion_(self.motion),
+        team_(team),
         estimator_(Traits::make(team, std::move(self), step0, t0)),
-        out_(bus, static_cast<uint32_t>(id_)),
+        out_(bus, static_cast<uint32_t>(id_), team.incarnation),
         validator_(validator),
         step_(step0),
         t_(t0) {
     for (const auto& m : team.members) live_.insert(m.id);
+    validator.subscribe<msg::TeamSnapshot>(bus, [this](const msg::TeamSnapshot& m) { on_snapshot(m); });
+    out_.prepare<msg::TeamSnapshot>();
     validator.subscribe<msg::Heartbeat>(bus, [this](const msg::Heartbeat& h) { on_heartbeat(h); });
     validator.subscribe<msg::LandmarkRequest>(bus, [this](const msg::LandmarkRequest& r) { on_request(r); });
     validator.subscribe<msg::LandmarkMessage>(bus, [this](const msg::LandmarkMessage& l) { on_landmark(l); });
@@ -146,13 +187,31 @@ public:
   int id() const override { return id_; }
 
   void start_step(const OdometrySample& odometry, std::vector<MeasurementSample> measurements) override {
-    if (!step_done()) throw std::logic_error("start_step before the previous step is done");
+    if (!joining_ && !step_done()) throw std::logic_error("start_step before the previous step is done");
     if (left_) throw std::logic_error("start_step after leave");
+    if (joining_ && !gave_up_ && admitted_from_ && odometry.step >= *admitted_from_) {
+      if (snapshot_ && odometry.step == *admitted_from_) {
+        finish_join();
+      } else {
+        spdlog::error("agent {}: step {} but admitted from step {} {}", id_, odometry.step, *admitted_from_,
+                      snapshot_ ? "(late)" : "without the team snapshot");
+      }
+    }
+    if (joining_) {  // dead reckoning while cut off; every Heartbeat is a request to be admitted
+      estimator_.propagate(odometry);
+      step_ = odometry.step;
+      t_ = odometry.t;
+      own_.clear();
+      publish_join_request();
+      return;
+    }
     std::sort(measurements.begin(), measurements.end(), models::canonical_less);
     estimator_.propagate(odometry);  // (21)/(29): no message
     step_ = odometry.step;
     t_ = odometry.t;
     validator_.set_current_step(step_);
+    // Admissions decided for this step take effect before its slots exist.
+    admit_due();
     own_ = std::move(measurements);
     own_issued_ = 0;
     next_order_ = 0;
@@ -161,9 +220,54 @@ public:
     msg::Heartbeat h;
     h.role(msg::AGENT);
     h.updates(static_cast<uint32_t>(own_.size()));
+    // The leader (lowest live id) admits one waiting robot per step, from the next step on.
+    if (!live_.empty() && *live_.begin() == id_ && !snapshot_for_) {
+      for (const auto& [robot, asked_at] : join_requests_) {
+        if (live_.count(robot) || asked_at > step_) continue;
+        h.admit(static_cast<uint32_t>(robot));
+        snapshot_for_ = robot;
+        admit_at_[step_ + 1].insert(robot);
+        spdlog::warn("agent {}: admits robot {} (asked at step {}) into the team from step {}", id_, robot, asked_at,
+                     step_ + 1);
+        break;
+      }
+    }
     out_.publish(h, step_, t_);
     advance();
   }
+
+  bool joining() const override { return joining_ && !gave_up_; }
+
+  void rejoin() override {
+    spdlog::warn("agent {}: restarted at step {}: dead reckoning until the team admits it", id_, step_);
+    become_joiner();
+  }
+
+  void give_up_joining() override {
+    if (!joining_ || gave_up_) return;
+    gave_up_ = true;
+    admitted_from_.reset();
+    membership_.push_back({step_, id_, "gave_up"});
+    spdlog::warn("agent {}: no admission; going on alone by dead reckoning from step {}", id_, step_);
+  }
+
+  void idle() override {
+    if (joining() && !admitted_from_) publish_join_request();
+    if (last_snapshot_) {
+      const int r = static_cast<int>(last_snapshot_->admitted());
+      const long first = static_cast<long>(last_snapshot_->step()) + 1;
+      const auto it = announced_.find(first);
+      const bool announced = (it != announced_.end() && it->second.count(r)) || step_ > first || !live_.count(r);
+      if (announced) {
+        last_snapshot_.reset();
+      } else {
+        out_.publish(*last_snapshot_, last_snapshot_->step(), t_);
+      }
+    }
+  }
+
+  std::vector<int> take_readmitted() override { return std::exchange(readmitted_, {}); }
+  std::vector<MembershipEvent> membership() const override { return membership_; }
 
   void leave(long step, double t) override {
     msg::Heartbeat h;
@@ -173,7 +277,17 @@ public:
     left_ = true;
   }
 
-  bool step_done() const override { return slots_known_ && next_order_ == total_slots_; }
+  bool step_done() const override {
+    if (joining_) {
+      if (gave_up_) return true;
+      // Admitted from step s + 1: dead reckoning up to s, then wait for the leader's snapshot of s.
+      if (admitted_from_) return step_ < *admitted_from_ - 1 || (step_ == *admitted_from_ - 1 && snapshot_);
+      // Never ahead of the leader: it admits us from its step s + 1 while we are at s at most. Members are
+      // at most one step ahead of the leader, so we never start a step a member has announced.
+      return step_ + 1 < max_seen_step_;
+    }
+    return slots_known_ && next_order_ == total_slots_;
+  }
 
   StepEstimate estimate() const override { return {step_, t_, estimator_.x(), estimator_.P()}; }
 
@@ -183,6 +297,8 @@ public:
     if (!live_.count(id) || id == id_) return;
     spdlog::warn("agent {}: lost peer {} at step {}; the team goes on without it", id_, id, step_);
     lost_.insert(id);
+    membership_.push_back({step_, id, "lost"});
+    join_requests_.erase(id);
     if (!slots_known_) {
       live_.erase(id);
       Traits::remove(estimator_, id);
@@ -194,6 +310,11 @@ public:
       }
       live_.erase(id);
       pending_removal_.insert(id);
+    }
+    if (!joining_ && minority()) {
+      spdlog::warn("agent {}: cut off from the majority of the team at step {}; waiting to be admitted again", id_, step_);
+      become_joiner();
+      return;
     }
     advance();
   }
@@ -218,13 +339,45 @@ private:
   // --- events ---
   void on_heartbeat(const msg::Heartbeat& h) {
     const int from = static_cast<int>(h.sender());
-    if (h.role() != msg::AGENT || !live_.count(from)) return;
+    if (h.role() != msg::AGENT || !is_member(from)) return;  // (the bus delivers our own Heartbeats too)
+    const bool request = static_cast<int>(h.admit()) == from;  // "admit me"
+    if (request && from == id_) return;
+    if (joining_) {
+      if (request || from == id_) return;
+      max_seen_step_ = std::max(max_seen_step_, static_cast<long>(h.step()));
+      if (static_cast<int>(h.admit()) == id_ && !admitted_from_) {
+        if (h.step() >= step_) {
+          admitted_from_ = static_cast<long>(h.step()) + 1;
+          spdlog::warn("agent {}: admitted by {} from step {}", id_, from, *admitted_from_);
+        } else {
+          spdlog::error("agent {}: admitted by {} from step {} but already at step {}; asking again", id_, from,
+                        h.step() + 1, step_);
+        }
+      }
+    } else if (request) {
+      // A healed partition or a restart. A sender we still count as live has lost its place (a new
+      // incarnation, or it found itself cut off): drop it first - unless the request is older than its
+      // admission (sent before it learnt it was admitted).
+      if (h.done()) return;
+      if (live_.count(from)) {
+        if (auto it = member_since_.find(from); it != member_since_.end() && h.step() < it->second) return;
+        peer_lost(from);
+        if (joining_) return;
+      }
+      join_requests_[from] = h.step();
+      return;
+    } else if (h.admit() != 0 && live_.count(from)) {
+      admit_at_[h.step() + 1].insert(static_cast<int>(h.admit()));
+    }
+    if (request) return;
+    // Recorded for every member, live or not: a robot admitted from step k may announce k before this
+    // node has started k (compute_slots only reads live members).
     if (h.done()) {
       leaving_[h.step()].insert(from);
     } else {
       announced_[h.step()][from] = static_cast<long>(h.updates());
     }
-    advance();
+    if (!joining_) advance();
   }
 
   void on_request(const msg::LandmarkRequest& r) {
@@ -238,6 +391,16 @@ private:
     landmark_ = l;
     have_landmark_ = true;
     advance();
+  }
+
+  void on_snapshot(const msg::TeamSnapshot& m) {
+    if (!joining_ || static_cast<int>(m.admitted()) != id_ || !admitted_from_) return;
+    if (static_cast<long>(m.step()) != *admitted_from_ - 1) {
+      spdlog::warn("agent {}: snapshot of step {} ignored (admitted from {})", id_, m.step(), *admitted_from_);
+      return;
+    }
+    if (!snapshot_) spdlog::info("agent {}: team snapshot of step {} received from {}", id_, m.step(), m.sender());
+    snapshot_ = m;
   }
 
   void on_slot(const SlotMessage& s) {
@@ -309,7 +472,114 @@ private:
     // Step complete: forget what belongs to it; removals of lost peers take effect now.
     for (int id : pending_removal_) Traits::remove(estimator_, id);
     pending_removal_.clear();
+    if (snapshot_for_) {  // leader: what the robot admitted from step_ + 1 needs
+      msg::TeamSnapshot snap;
+      snap.admitted(static_cast<uint32_t>(*snapshot_for_));
+      std::set<int> members = live_;
+      members.insert(*snapshot_for_);
+      for (int m : members) snap.members().push_back(static_cast<uint32_t>(m));
+      Traits::fill_snapshot(estimator_, snap);
+      out_.publish(snap, step_, t_);
+      snapshot_for_.reset();
+      // Repeated from idle() until the robot announces its first step: a reader that matched late (the
+      // robot has just restarted) misses a volatile sample.
+      last_snapshot_ = snap;
+    }
     announced_.erase(announced_.begin(), announced_.upper_bound(step_));
+  }
+
+  bool is_member(int id) const {
+    for (const auto& m : team_.members) {
+      if (m.id == id) return true;
+    }
+    return false;
+  }
+
+  int dim_of(int id) const {
+    for (const auto& m : team_.members) {
+      if (m.id == id) return m.dim;
+    }
+    return 0;
+  }
+
+  /// This node holds less than half of the team (or exactly half without the lowest id): it is the one
+  /// cut off, and asks the others to admit it again rather than going on as a team of its own.
+  bool minority() const {
+    const std::size_t n = team_.members.size();
+    if (2 * live_.size() < n) return true;
+    return 2 * live_.size() == n && !live_.count(team_.members.front().id);
+  }
+
+  void become_joiner() {
+    joining_ = true;
+    gave_up_ = false;
+    admitted_from_.reset();
+    snapshot_.reset();
+    max_seen_step_ = -1;
+    membership_.push_back({step_, id_, "cut_off"});
+    slots_.clear();
+    requests_.clear();
+    join_requests_.clear();
+    validator_.clear_current_step();  // the team may be far ahead
+    publish_join_request();
+  }
+
+  void publish_join_request() {
+    msg::Heartbeat h;
+    h.role(msg::AGENT);
+    h.updates(0);
+    h.admit(static_cast<uint32_t>(id_));  // admit = oneself: "admit me"
+    out_.publish(h, step_, t_);
+  }
+
+  /// Joiner, at the first step it is a member again: a new estimator from its own estimate.
+  void finish_join() {
+    std::vector<estimation::TeamMember> members;
+    live_.clear();
+    for (auto m : snapshot_->members()) {
+      members.push_back({static_cast<int>(m), dim_of(static_cast<int>(m))});
+      live_.insert(static_cast<int>(m));
+      if (static_cast<int>(m) != id_) readmitted_.push_back(static_cast<int>(m));
+    }
+    estimation::RobotInit self{id_, motion_, estimator_.x(), estimator_.P()};
+    estimator_ = Traits::rejoin(team_, std::move(self), members, step_, t_, *snapshot_);
+    membership_.push_back({*admitted_from_, id_, "admitted"});
+    spdlog::warn("agent {}: member of the team again from step {} ({} members)", id_, *admitted_from_, members.size());
+    joining_ = false;
+    lost_.clear();
+    pending_removal_.clear();
+    announced_.erase(announced_.begin(), announced_.lower_bound(*admitted_from_));
+    leaving_.erase(leaving_.begin(), leaving_.lower_bound(*admitted_from_));
+    for (auto it = slots_.begin(); it != slots_.end();) it = it->first.first < *admitted_from_ ? slots_.erase(it) : std::next(it);
+    for (auto it = requests_.begin(); it != requests_.end();) it = it->first.first < *admitted_from_ ? requests_.erase(it) : std::next(it);
+    admitted_from_.reset();
+    snapshot_.reset();
+    slots_known_ = true;
+    next_order_ = total_slots_ = 0;
+  }
+
+  /// Member: robots admitted from this step become members (zero cross-covariance with everyone).
+  void admit_due() {
+    for (auto it = admit_at_.begin(); it != admit_at_.end() && it->first <= step_;) {
+      for (int r : it->second) {
+        if (live_.count(r) || !is_member(r)) continue;
+        if (pending_removal_.erase(r)) Traits::remove(estimator_, r);
+        try {
+          Traits::add(estimator_, {r, dim_of(r)});
+        } catch (const std::exception& e) {
+          spdlog::error("agent {}: cannot admit {}: {}", id_, r, e.what());
+          continue;
+        }
+        live_.insert(r);
+        lost_.erase(r);
+        join_requests_.erase(r);
+        member_since_[r] = step_;
+        readmitted_.push_back(r);
+        membership_.push_back({step_, r, "admitted"});
+        spdlog::warn("agent {}: robot {} is a member again from step {}", id_, r, step_);
+      }
+      it = admit_at_.erase(it);
+    }
   }
 
   void issue_my_slot() {
@@ -352,6 +622,8 @@ private:
   }
 
   int id_;
+  std::shared_ptr<const models::MotionModel> motion_;
+  TeamConfig team_;
   typename Traits::Estimator estimator_;
   StampedPublisher out_;
   transport::MessageValidator& validator_;
@@ -374,6 +646,19 @@ private:
   msg::LandmarkMessage landmark_;
   bool have_landmark_ = false;
   long unusable_updates_ = 0;
+  // Rejoin (member side): who asks to be admitted (robot -> step it is at), admissions by step, robots done.
+  std::map<int, long> join_requests_;
+  std::map<long, std::set<int>> admit_at_;
+  std::map<int, long> member_since_;
+  std::optional<int> snapshot_for_;  // leader: admitted robot whose TeamSnapshot is due at the end of step_
+  // Rejoin (joiner side).
+  bool joining_ = false, gave_up_ = false;
+  long max_seen_step_ = -1;
+  std::optional<long> admitted_from_;
+  std::optional<msg::TeamSnapshot> snapshot_;
+  std::optional<msg::TeamSnapshot> last_snapshot_;  // leader: repeated until the admitted robot announces
+  std::vector<int> readmitted_;
+  std::vector<MembershipEvent> membership_;
 };
 
 // ---------------------------------------------------------------------------------------------------
@@ -403,7 +688,7 @@ class CentralizedClientNode final : public AgentNode {
 public:
   CentralizedClientNode(const TeamConfig& team, estimation::RobotInit self, long step0, double t0,
                         transport::Bus& bus, transport::MessageValidator& validator)
-      : id_(self.id), motion_(self.motion), out_(bus, static_cast<uint32_t>(self.id)), validator_(validator),
+      : id_(self.id), motion_(self.motion), out_(bus, static_cast<uint32_t>(self.id), team.incarnation), validator_(validator),
         team_(team), dt_t_(t0) {
     current_ = {step0, t0, self.x0, self.P0};
     have_ = true;

@@ -14,7 +14,7 @@ FusionCenterNode::FusionCenterNode(const TeamConfig& team, std::vector<estimatio
                                    long joint_every)
     : team_(team),
       ekf_(std::move(robots), step0, t0, team.gate),
-      out_(bus, team.fusion_center_id),
+      out_(bus, team.fusion_center_id, team.incarnation),
       validator_(validator),
       step_(step0),
       joint_every_(joint_every) {

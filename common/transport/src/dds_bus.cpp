@@ -278,7 +278,15 @@ struct DdsBus::Impl : public dds::DomainParticipantListener {
     } else if (info.status == rtps::ParticipantDiscoveryInfo::REMOVED_PARTICIPANT ||
                info.status == rtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT) {
       peers.erase(guid.str());
-      if (auto it = names.find(guid.str()); it != names.end()) alive[it->second] = false;
+      if (auto it = names.find(guid.str()); it != names.end()) {
+        // A restarted process is a new participant with the same name: the name stays alive while any
+        // participant of that name is.
+        const std::string name = it->second;
+        names.erase(it);
+        bool other = false;
+        for (const auto& [g, n] : names) other = other || n == name;
+        alive[name] = other;
+      }
     }
   }
 

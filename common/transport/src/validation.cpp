@@ -1,5 +1,7 @@
 #include "coopnav/transport/validation.hpp"
 
+#include <ctime>
+
 #include <spdlog/spdlog.h>
 
 #include <cmath>
@@ -136,20 +138,50 @@ std::optional<Rejection> MessageValidator::check_erased(
                                            std::to_string(*current_step_));
     }
   }
+  // seq = (incarnation << 32) | counter (see validation.hpp): a restarted sender (higher incarnation) starts
+  // its counter again and is accepted; anything of an older incarnation is a replay.
   const auto key = std::make_pair(std::string(topic), sender);
   auto it = last_seq_.find(key);
-  const std::uint64_t last = it == last_seq_.end() ? 0 : it->second;
-  if (seq <= last) {
-    return fail(reject::kReplayedSequence, "seq " + std::to_string(seq) + " from " +
-                                               std::to_string(sender) + " after " +
-                                               std::to_string(last));
+  const std::uint64_t inc = seq >> 32, ctr = seq & 0xffffffffull;
+  const long long now = clock_ ? clock_() : static_cast<long long>(std::time(nullptr));
+  if (inc > 0 && static_cast<long long>(inc) > now + limits_.max_incarnation_ahead_s) {
+    return fail(reject::kFutureSequence, "seq " + std::to_string(seq) + " from " + std::to_string(sender) +
+                                             ": incarnation " + std::to_string(inc) + " is ahead of the clock (" +
+                                             std::to_string(now) + ")");
   }
-  if (seq - last > limits_.max_sequence_jump) {
-    return fail(reject::kFutureSequence, "seq " + std::to_string(seq) + " from " +
-                                             std::to_string(sender) + " jumps from " +
-                                             std::to_string(last));
+  const std::uint64_t last = it == last_seq_.end() ? 0 : it->second;
+  const std::uint64_t last_inc = last >> 32, last_ctr = last & 0xffffffffull;
+  bool new_incarnation = false;
+  if (it != last_seq_.end() && inc < last_inc) {
+    return fail(reject::kReplayedSequence, "seq " + std::to_string(seq) + " from " + std::to_string(sender) +
+                                               ": incarnation " + std::to_string(inc) + " is older than " +
+                                               std::to_string(last_inc));
+  }
+  if (it == last_seq_.end() || inc > last_inc) {
+    new_incarnation = it != last_seq_.end();
+    if (ctr == 0 || ctr > limits_.max_sequence_jump) {
+      return fail(ctr == 0 ? reject::kReplayedSequence : reject::kFutureSequence,
+                  "seq " + std::to_string(seq) + " from " + std::to_string(sender) + ": counter " +
+                      std::to_string(ctr) + (ctr == 0 ? " (counters start at 1)" : " jumps from 0"));
+    }
+  } else {
+    if (ctr <= last_ctr) {
+      return fail(reject::kReplayedSequence, "seq " + std::to_string(seq) + " from " +
+                                                 std::to_string(sender) + " after " +
+                                                 std::to_string(last));
+    }
+    if (ctr - last_ctr > limits_.max_sequence_jump) {
+      return fail(reject::kFutureSequence, "seq " + std::to_string(seq) + " from " +
+                                               std::to_string(sender) + " jumps from " +
+                                               std::to_string(last));
+    }
   }
   if (auto r = body()) return r;
+  if (new_incarnation) {
+    ++new_incarnations_;
+    spdlog::info("{} from {}: new incarnation {} (was {}); its sequence numbers start again", topic, sender, inc,
+                 last_inc);
+  }
   last_seq_[key] = seq;
   return {};
 }
@@ -333,6 +365,36 @@ std::optional<Rejection> MessageValidator::check_body(const msg::Heartbeat& m) c
     return fail(reject::kBadValue, "unknown role " + std::to_string(int(m.role())));
   }
   if (m.role() == msg::AGENT) COOPNAV_TRY(robot(team_, m.sender(), "agent"));
+  if (m.admit() != 0) {
+    if (m.role() != msg::AGENT) return fail(reject::kBadValue, "admit set by a non-agent");
+    COOPNAV_TRY(robot(team_, m.admit(), "admit"));  // admit = sender: a request to be admitted
+  }
+  return {};
+}
+
+std::optional<Rejection> MessageValidator::check_body(const msg::TeamSnapshot& m) const {
+  Checker c(limits_);
+  COOPNAV_TRY(robot(team_, m.sender(), "leader"));
+  COOPNAV_TRY(robot(team_, m.admitted(), "admitted"));
+  COOPNAV_TRY(c.length(m.members(), "members"));
+  COOPNAV_TRY(c.length(m.Pi(), "Pi"));
+  bool has_admitted = false;
+  for (std::size_t i = 0; i < m.members().size(); ++i) {
+    COOPNAV_TRY(robot(team_, m.members()[i], "members[" + std::to_string(i) + "]"));
+    if (i > 0 && m.members()[i] <= m.members()[i - 1]) return fail(reject::kBadValue, "members not ascending");
+    has_admitted = has_admitted || m.members()[i] == m.admitted();
+  }
+  if (!has_admitted) return fail(reject::kBadValue, "members lack the admitted robot");
+  if (m.pair_first().size() != m.Pi().size() || m.pair_second().size() != m.Pi().size()) {
+    return fail(reject::kWrongSize, "pair_first, pair_second and Pi differ in length");
+  }
+  for (std::size_t i = 0; i < m.Pi().size(); ++i) {
+    const auto j = m.pair_first()[i], l = m.pair_second()[i];
+    COOPNAV_TRY(robot(team_, j, "pair_first[" + std::to_string(i) + "]"));
+    COOPNAV_TRY(robot(team_, l, "pair_second[" + std::to_string(i) + "]"));
+    if (j >= l) return fail(reject::kBadValue, "pair " + std::to_string(i) + " not ascending");
+    COOPNAV_TRY(c.matrix(m.Pi()[i], team_.state_dim(j), team_.state_dim(l), "Pi[" + std::to_string(i) + "]"));
+  }
   return {};
 }
 

@@ -31,6 +31,9 @@ public:
 
   /// A robot leaves the team for good: its blocks are marginalized out (rows/columns removed).
   void remove_robot(int id);
+  /// A robot (re)joins at `step`, time `t`, with its own estimate and zero cross-covariance to everyone
+  /// (what the decentralized filters promise after a rejoin: see docs/RELIABILITY_faults.md).
+  void add_robot(const RobotInit& robot, long step, double t);
 
   bool has_robot(int id) const;
   std::vector<int> robots() const;  ///< ids, ascending (the block order of the joint state)

@@ -54,6 +54,11 @@ public:
 
   /// Robot `id` leaves the team for good: its Pi pairs are dropped (marginalization). Not for oneself.
   void remove_robot(int id);
+  /// Robot `m` (re)joins: Pi_jm = 0 for every j of the team, i.e. zero cross-covariance (rejoin).
+  void add_robot(const TeamMember& m);
+  /// Overwrites Pi^i_jl (j != l, both in the team) with the copy another agent sent (TeamSnapshot): every
+  /// agent's copy of Pi is the same (20)-(27), so an agent that (re)joins takes it from a peer.
+  void set_Pi(int j, int l, const Eigen::MatrixXd& pi);
 
   int id() const { return id_; }
   long step() const { return clock_.step; }

@@ -34,6 +34,8 @@ public:
   void apply(const msg::UpdateMessageAlt& update);
   /// Robot `id` leaves for good: drop Pi^i_i,id.
   void remove_robot(int id);
+  /// Robot `m` (re)joins: Pi^i_im = 0 (zero cross-covariance).
+  void add_robot(const TeamMember& m);
 
   int id() const { return id_; }
   long step() const { return clock_.step; }

@@ -16,10 +16,10 @@
 
 namespace coopnav::io {
 
-/// A text file written line by line, each line flushed. Opening truncates.
+/// A text file written line by line, each line flushed. Opening truncates (or appends).
 class LineFile {
 public:
-  explicit LineFile(const std::filesystem::path& path);
+  explicit LineFile(const std::filesystem::path& path, bool append = false);
   ~LineFile();
   LineFile(const LineFile&) = delete;
   LineFile& operator=(const LineFile&) = delete;
@@ -34,7 +34,7 @@ private:
 /// TUM trajectory of a planar robot: pose = (x, y, heading).
 class TumWriter {
 public:
-  explicit TumWriter(const std::filesystem::path& path) : file_(path) {}
+  explicit TumWriter(const std::filesystem::path& path, bool append = false) : file_(path, append) {}
   void write_pose2(double t, const Eigen::Vector3d& pose);
 
 private:
@@ -44,7 +44,8 @@ private:
 /// One line per step: t, step, x (n values), P (n*n values, row-major), full precision.
 class StateCsvWriter {
 public:
-  StateCsvWriter(const std::filesystem::path& path, int state_dim);
+  /// `append`: continue a file (no header).
+  StateCsvWriter(const std::filesystem::path& path, int state_dim, bool append = false);
   void write(double t, long step, const Eigen::VectorXd& x, const Eigen::MatrixXd& P);
 
 private:
@@ -54,7 +55,8 @@ private:
 
 /// The files of one agent in a run directory (created if absent).
 struct AgentFiles {
-  AgentFiles(const std::filesystem::path& run_dir, int robot_id, int state_dim, bool with_truth);
+  /// `append`: continue the files of a previous run of this robot (after prepare_resume).
+  AgentFiles(const std::filesystem::path& run_dir, int robot_id, int state_dim, bool with_truth, bool append = false);
   std::filesystem::path dir;
   TumWriter estimate;
   StateCsvWriter state;
@@ -63,6 +65,19 @@ struct AgentFiles {
 };
 
 std::filesystem::path agent_dir(const std::filesystem::path& run_dir, int robot_id);
+
+/// Where a killed agent left off: the last complete line of its state.csv.
+struct ResumePoint {
+  double t = 0.0;
+  long step = 0;
+  Eigen::VectorXd x;
+  Eigen::MatrixXd P;
+  long rows = 0;  ///< complete data lines kept
+};
+/// For a restart: reads RUN/agent_<id>/state.csv, drops a torn last line, cuts estimate.tum and truth.tum
+/// to the same number of lines, and returns the last state. Throws std::runtime_error naming the file if
+/// there is nothing to resume from.
+ResumePoint prepare_resume(const std::filesystem::path& run_dir, int robot_id, int state_dim);
 
 /// Writes JSON atomically (temp file + rename), pretty-printed.
 void write_json_atomic(const std::filesystem::path& path, const nlohmann::json& j);

@@ -34,7 +34,12 @@ std::string agent_participant_name(int id);
 inline const char* kFusionCenterName = "coopnav-fusion-center";
 
 /// Logs to stderr and, if `file` is given, to that file (flushed on every line of level info and above).
-void setup_logging(const std::string& level, const std::filesystem::path& file = {});
+/// `append`: keep what the file holds (a restarted process).
+void setup_logging(const std::string& level, const std::filesystem::path& file = {}, bool append = false);
+
+/// This process's incarnation (its start, Unix seconds), strictly greater than the one recorded in
+/// DIR/incarnation by a previous run of the same robot (a restart within the same second gets +1); records it.
+std::uint32_t next_incarnation(const std::filesystem::path& dir);
 
 /// Watches the discovery state of the participants a process depends on. A peer is lost when DDS drops
 /// or removes its participant (lease expired: SIGKILL, cable cut) or when it was never seen within the
@@ -46,6 +51,8 @@ public:
   /// Peers lost since the last call.
   std::vector<int> newly_lost();
   const std::set<int>& lost() const { return lost_; }
+  /// A lost peer is back in the team (rejoined): it can be lost again.
+  void readmit(int id) { lost_.erase(id); }
 
 private:
   const transport::DdsBus& bus_;

@@ -53,6 +53,8 @@ struct TeamConfig {
   estimation::GateOptions gate;
   estimation::CiOptions ci;
   std::uint32_t fusion_center_id = 0;
+  /// This process's incarnation, stamped into every sequence number it sends (StampedPublisher); 0 in-process.
+  std::uint32_t incarnation = 0;
 };
 
 /// The estimate of one robot at the end of a step.
@@ -63,14 +65,18 @@ struct StepEstimate {
   Eigen::MatrixXd P;
 };
 
-/// Stamps sender, per-topic sequence number, step and time on every message it publishes.
+/// Stamps sender, per-topic sequence number, step and time on every message it publishes. The sequence
+/// number is (incarnation << 32) | counter, the counter starting at 1 per topic: a restarted process (a
+/// higher incarnation, e.g. its start time in Unix seconds) is told apart from a replay of its previous
+/// life by every receiver's validator (transport/validation.hpp).
 class StampedPublisher {
 public:
-  StampedPublisher(transport::Bus& bus, std::uint32_t sender) : bus_(bus), sender_(sender) {}
+  StampedPublisher(transport::Bus& bus, std::uint32_t sender, std::uint32_t incarnation = 0)
+      : bus_(bus), sender_(sender), incarnation_(incarnation) {}
   template <class T>
   void publish(T message, long long step, double stamp) {
     message.sender(sender_);
-    message.seq(++seq_[std::string(transport::topic_info<T>().name)]);
+    message.seq((static_cast<std::uint64_t>(incarnation_) << 32) | ++seq_[std::string(transport::topic_info<T>().name)]);
     message.step(step);
     message.stamp(stamp);
     bus_.publish(message);
@@ -84,6 +90,7 @@ public:
 private:
   transport::Bus& bus_;
   std::uint32_t sender_;
+  std::uint32_t incarnation_;
   std::map<std::string, std::uint64_t> seq_;
 };
 
@@ -105,6 +112,26 @@ public:
   virtual std::string status() const = 0;
   /// Measurements rejected by the chi-square gate (as master).
   virtual long gate_rejections() const = 0;
+
+  // --- Rejoin (partition and heal, restart; docs/RELIABILITY_faults.md) ---------------------------------
+  /// A change of the team as this node saw it: "lost", "cut_off" (this node lost the majority and waits
+  /// to be admitted), "admitted" (a robot, or this node, is a member again from `step`), "gave_up".
+  struct MembershipEvent {
+    long step;
+    int robot;
+    std::string event;
+  };
+  /// True while this node waits to be (re)admitted to the team.
+  virtual bool joining() const { return false; }
+  /// Starts as a joiner (a restarted agent): dead reckoning from its estimate, asking to be admitted.
+  virtual void rejoin() {}
+  /// No admission came: go on alone (dead reckoning) for the rest of the run.
+  virtual void give_up_joining() {}
+  /// Called about every 0.5 s by the process: a joiner repeats its request.
+  virtual void idle() {}
+  /// Robots readmitted since the last call (the process tells its liveliness monitor).
+  virtual std::vector<int> take_readmitted() { return {}; }
+  virtual std::vector<MembershipEvent> membership() const { return {}; }
 };
 
 /// A node for `algorithm` (every Algorithm except Naive, which has no distributed form here).

@@ -40,6 +40,7 @@ COOPNAV_TOPIC(UpdateMessage)
 COOPNAV_TOPIC(UpdateMessageAlt)
 COOPNAV_TOPIC(CiMessage)
 COOPNAV_TOPIC(Heartbeat)
+COOPNAV_TOPIC(TeamSnapshot)
 COOPNAV_TOPIC(FeatureFrame)
 COOPNAV_TOPIC(FeatureRequest)
 COOPNAV_TOPIC(CloneWindow)
@@ -71,6 +72,7 @@ void for_each_message_type(F&& f) {
   f(msg::UpdateMessageAlt{});
   f(msg::CiMessage{});
   f(msg::Heartbeat{});
+  f(msg::TeamSnapshot{});
   f(msg::FeatureFrame{});
   f(msg::FeatureRequest{});
   f(msg::CloneWindow{});

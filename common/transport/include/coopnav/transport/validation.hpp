@@ -2,6 +2,10 @@
 // clear error naming what was wrong; the estimator state is untouched; a process never crashes on
 // what it receives"). Every received sample passes MessageValidator::check before a callback sees it:
 // dimensions, finite numbers, known robot ids, strictly increasing sequence per (topic, sender),
+// where seq = (incarnation << 32) | counter: the incarnation is the sender's process start (Unix seconds,
+// strictly increasing over restarts, 0 in-process) and the counter starts at 1. A higher incarnation is
+// accepted with its counter starting again (a restarted robot); an older one is a replay; an incarnation
+// ahead of the receiver's clock by more than max_incarnation_ahead_s is a far-future sequence.
 // sane step and time stamp, bounded sizes. A rejected sample is counted by reason, logged with
 // its details, and dropped.
 #pragma once
@@ -38,6 +42,7 @@ struct ValidationLimits {
   std::uint64_t max_sequence_jump = 1000000;  ///< seq > last + this: "future sequence"
   std::size_t max_sequence_length = 1u << 20;  ///< longer sequences: "oversized"
   double max_abs_stamp = 1e11;           ///< |stamp| beyond this (s): "bad time"
+  long long max_incarnation_ahead_s = 600;  ///< incarnation (Unix s) beyond clock + this: "future sequence"
 };
 
 /// Categories of rejection (the counters' keys).
@@ -65,6 +70,8 @@ public:
 
   /// The receiver's current step, for stale / future step checks (unset: not checked).
   void set_current_step(long long step) { current_step_ = step; }
+  /// No stale / future step checks until the next set_current_step (an agent waiting to rejoin).
+  void clear_current_step() { current_step_.reset(); }
 
   /// Checks a sample; on success records its sequence number. Never throws.
   template <class T>
@@ -105,6 +112,10 @@ public:
   const std::map<std::string, std::size_t>& rejections() const { return rejections_; }
   std::size_t rejected_total() const;
   std::size_t accepted() const { return accepted_; }
+  /// Senders seen to restart (a higher incarnation), counted per topic.
+  std::size_t new_incarnations() const { return new_incarnations_; }
+  /// The clock for the incarnation check (Unix seconds; default std::time). For tests.
+  void set_clock(std::function<long long()> clock) { clock_ = std::move(clock); }
   /// Counts a rejection found by the caller (the same counters and log line).
   void record(std::string_view topic, const Rejection& r);
 
@@ -122,6 +133,7 @@ public:
   std::optional<Rejection> check_body(const msg::UpdateMessageAlt& m) const;
   std::optional<Rejection> check_body(const msg::CiMessage& m) const;
   std::optional<Rejection> check_body(const msg::Heartbeat& m) const;
+  std::optional<Rejection> check_body(const msg::TeamSnapshot& m) const;
   std::optional<Rejection> check_body(const msg::FeatureFrame& m) const;
   std::optional<Rejection> check_body(const msg::FeatureRequest& m) const;
   std::optional<Rejection> check_body(const msg::CloneWindow& m) const;
@@ -143,6 +155,8 @@ private:
   std::map<std::pair<std::string, std::uint32_t>, std::uint64_t> last_seq_;
   std::map<std::string, std::size_t> rejections_;
   std::size_t accepted_ = 0;
+  std::size_t new_incarnations_ = 0;
+  std::function<long long()> clock_;
   std::map<std::pair<const void*, std::string>,
            std::shared_ptr<std::vector<std::function<void(const void*)>>>> fanout_;
 };

@@ -1,0 +1,282 @@
+// `coopnav run --fault-plan`: real agent processes under a fault plan, checked against an independent
+// reference, the centralized EKF (Kia et al. Algorithm 1) run in this test over the same sensor streams with
+// the same membership events: a robot is dropped at the step the team lost it and put back, with its own
+// estimate and zero cross-covariance, at the step the team admitted it again (docs/RELIABILITY_faults.md).
+//  - restart: SIGKILL of agent 2, restarted with --resume: its files continue without a gap, it is
+//    admitted again, and from then on every robot equals the reference (no root needed);
+//  - partition and heal: agent 2 cut off by nftables in its namespace, healed; the rest go on meanwhile
+//    and equal the reference; after the heal it is admitted and the whole team equals it again (root);
+//  - 30 % nftables loss on every link under reliable QoS: equal to the loss-free run (root).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+
+#include "coopnav/estimation/centralized_ekf.hpp"
+#include "coopnav/models/measurement_models.hpp"
+#include "process_test_support.hpp"
+
+using namespace coopnav;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Cmd {
+  int status = -1;
+  std::string output;
+};
+
+Cmd run_coopnav(const std::string& args) {
+  const std::string cmd = std::string(COOPNAV_EXE) + " " + args + " 2>&1";
+  Cmd r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p)) r.output += buf;
+  const int status = ::pclose(p);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+nlohmann::json load_json(const fs::path& p) {
+  std::ifstream f(p);
+  return nlohmann::json::parse(f);
+}
+
+/// kia_fig3 (3 robots) cut to `duration` s, written next to the test's output.
+fs::path short_scenario(const fs::path& dir, int duration) {
+  std::ifstream in(test::scenario_path("kia_fig3.yaml"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = std::regex_replace(ss.str(), std::regex("\nduration: 300\n"),
+                                              "\nduration: " + std::to_string(duration) + "\n");
+  fs::create_directories(dir);
+  const fs::path p = dir / "kia_fig3_short.yaml";
+  std::ofstream(p) << text;
+  return p;
+}
+
+fs::path write_plan(const fs::path& dir, const std::string& name, const std::string& text) {
+  fs::create_directories(dir);
+  const fs::path p = dir / (name + ".yaml");
+  std::ofstream(p) << text;
+  return p;
+}
+
+/// The step of the first membership event `event` about `robot` in agent `observer`'s traffic.json (-1: none).
+long membership_step(const fs::path& run, int observer, int robot, const std::string& event) {
+  const auto t = load_json(run / ("agent_" + std::to_string(observer)) / "traffic.json");
+  for (const auto& e : t.at("membership")) {
+    if (e.at("robot") == robot && e.at("event") == event) return e.at("step").get<long>();
+  }
+  return -1;
+}
+
+/// Independent reference: centralized EKF over the same streams; robot j removed at k_lost (before that
+/// step's updates) and added back at k_admit with its own estimate of step k_admit - 1 (state.csv) and zero
+/// cross-covariance. Measurements involving a robot outside the filter are not used (as the team does).
+std::map<int, std::vector<test::StateRow>> reference(const protocol::RunInput& in, int j, long k_lost, long k_admit,
+                                                     const std::vector<test::StateRow>& rows_j) {
+  estimation::CentralizedEkf ekf(in.robots, 0, 0.0, in.team.gate);
+  std::map<int, std::vector<test::StateRow>> out;
+  for (const auto& r : in.robots) out[r.id].push_back({0.0, 0, r.x0, r.P0});
+  for (const auto& st : in.steps) {
+    const long k = st.step;
+    if (k == k_lost) ekf.remove_robot(j);
+    if (k == k_admit) {
+      const auto& row = rows_j.at(static_cast<std::size_t>(k_admit - 1));
+      EXPECT_EQ(row.step, k_admit - 1);
+      for (const auto& r : in.robots) {
+        if (r.id == j) ekf.add_robot({j, r.motion, row.x, row.P}, row.step, row.t);
+      }
+    }
+    for (const auto& u : st.odometry) {
+      if (ekf.has_robot(u.robot)) ekf.propagate(u);
+    }
+    std::vector<models::MeasurementSample> zs;
+    for (const auto& z : st.measurements) {
+      if (ekf.has_robot(z.observer) && (!models::is_relative(z.kind) || ekf.has_robot(z.target))) zs.push_back(z);
+    }
+    ekf.update(zs);
+    for (int id : ekf.robots()) out[id].push_back({st.odometry.front().t, k, ekf.x(id), ekf.P(id)});
+  }
+  return out;
+}
+
+struct Comparison {
+  double worst = 0;
+  std::size_t rows = 0;
+};
+
+/// Agent `id`'s rows of steps [from, to) against the reference.
+Comparison compare(const std::vector<test::StateRow>& got, const std::vector<test::StateRow>& ref, long from, long to) {
+  Comparison c;
+  for (const auto& row : got) {
+    if (row.step < from || row.step >= to) continue;
+    const test::StateRow* r = nullptr;
+    for (const auto& rr : ref) {
+      if (rr.step == row.step) r = &rr;
+    }
+    if (!r) {
+      ADD_FAILURE() << "no reference for step " << row.step;
+      continue;
+    }
+    c.worst = std::max({c.worst, test::rel(row.x, r->x), test::rel(row.P, r->P)});
+    ++c.rows;
+  }
+  return c;
+}
+
+bool netns_available(std::string* why) {
+  if (::geteuid() != 0) return *why = "needs root (ip netns, nftables)", false;
+  if (std::system("command -v nft >/dev/null 2>&1 && command -v ip >/dev/null 2>&1") != 0) {
+    return *why = "needs the nft and ip commands", false;
+  }
+  const std::string probe = "cfp" + std::to_string(::getpid() % 100000) + "x";
+  const bool ok = std::system(("ip netns add " + probe + " >/dev/null 2>&1 && ip netns exec " + probe +
+                               " nft add table inet probe >/dev/null 2>&1").c_str()) == 0;
+  std::system(("ip netns del " + probe + " >/dev/null 2>&1").c_str());
+  if (!ok) *why = "cannot create a network namespace with nftables here";
+  return ok;
+}
+
+/// Deletes the namespaces PREFIX-* on scope exit (also when an assertion fails).
+struct NetnsGuard {
+  std::string prefix;
+  ~NetnsGuard() {
+    std::system(("bash " + std::string(COOPNAV_SOURCE_DIR) + "/deploy/netns.sh down " + prefix + " >/dev/null 2>&1").c_str());
+  }
+};
+
+/// Runs the rejoin check of one run directory: robot j lost and admitted again.
+void check_rejoin(const fs::path& run, const fs::path& scenario, int j, const char* what) {
+  const sim::Simulator sim(io::load_scenario(scenario.string()));
+  const auto in = protocol::simulated_run(sim, 0);
+  const long k_lost = membership_step(run, 1, j, "lost");
+  const long k_admit = membership_step(run, 1, j, "admitted");
+  ASSERT_GT(k_lost, 0) << "agent 1 never lost robot " << j;
+  ASSERT_GT(k_admit, k_lost) << "robot " << j << " was never admitted again";
+  EXPECT_EQ(membership_step(run, 3, j, "lost"), k_lost) << "agents 1 and 3 lost robot " << j << " at different steps";
+  EXPECT_EQ(membership_step(run, 3, j, "admitted"), k_admit);
+  EXPECT_EQ(membership_step(run, j, j, "admitted"), k_admit);
+  const auto rows_j = test::read_state(run / ("agent_" + std::to_string(j)) / "state.csv", 3);
+  // Its files are whole: one line per step, no gap, no repeat, to the end.
+  ASSERT_EQ(rows_j.size(), static_cast<std::size_t>(sim.num_steps() + 1));
+  for (std::size_t k = 0; k < rows_j.size(); ++k) ASSERT_EQ(rows_j[k].step, static_cast<long>(k));
+  const auto ref = reference(in, j, k_lost, k_admit, rows_j);
+  Comparison before, during, after;
+  for (int id : sim.robot_ids()) {
+    const auto rows = test::read_state(run / ("agent_" + std::to_string(id)) / "state.csv", 3);
+    ASSERT_EQ(rows.size(), static_cast<std::size_t>(sim.num_steps() + 1)) << "robot " << id;
+    auto add = [](Comparison& a, const Comparison& b) { a.worst = std::max(a.worst, b.worst), a.rows += b.rows; };
+    add(before, compare(rows, ref.at(id), 0, id == j ? k_lost - 1 : k_lost));
+    if (id != j) add(during, compare(rows, ref.at(id), k_lost, k_admit));
+    add(after, compare(rows, ref.at(id), k_admit, sim.num_steps() + 1));
+  }
+  EXPECT_LE(before.worst, 1e-9) << "before the fault";
+  EXPECT_LE(during.worst, 1e-9) << "the rest of the team while robot " << j << " was out";
+  EXPECT_LE(after.worst, 1e-9) << "after the rejoin";
+  EXPECT_GT(after.rows, 30u);
+  std::printf("[figure] %s: robot %d lost at step %ld, admitted again at step %ld (%ld steps out); vs the centralized "
+              "EKF with the same membership: max rel dev before %.1e, rest of team meanwhile %.1e (%zu rows), whole "
+              "team after the rejoin %.1e (%zu rows)\n",
+              what, j, k_lost, k_admit, k_admit - k_lost, before.worst, during.worst, during.rows, after.worst,
+              after.rows);
+}
+
+}  // namespace
+
+TEST(FaultPlans, KilledAgentRestartsAndRejoins) {
+  for (const char* algorithm : {"imdcl", "imdcl_alt"}) {
+    const fs::path dir = fs::path(::testing::TempDir()) / (std::string("fp_restart_") + algorithm);
+    fs::remove_all(dir);
+    const auto scenario = short_scenario(dir, 40);
+    const auto plan = write_plan(dir, "kill_restart",
+                                 "description: kill agent 2 at its step 100, restart it when the others reach 130\n"
+                                 "events:\n"
+                                 "  - {at_step: 100, action: kill, agent: 2}\n"
+                                 "  - {at_step: 130, action: restart, agent: 2}\n");
+    const fs::path run = dir / "run";
+    const auto r = run_coopnav("run " + scenario.string() + " --algorithms " + algorithm + " --no-plots --pace 4 --out " +
+                               run.string() + " --fault-plan " + plan.string() + " --domain " +
+                               std::to_string(test::private_domain(40 + (algorithm[5] == '_'))));
+    ASSERT_EQ(r.status, 0) << r.output;
+    const auto s = load_json(run / "summary.json");
+    ASSERT_TRUE(s.contains("fault_plan"));
+    const auto& log = s.at("fault_plan").at("log");
+    ASSERT_EQ(log.size(), 2u);
+    EXPECT_EQ(log[0].at("action"), "kill");
+    EXPECT_TRUE(log[0].at("ok").get<bool>());
+    EXPECT_EQ(log[1].at("action"), "restart");
+    EXPECT_TRUE(log[1].at("ok").get<bool>());
+    EXPECT_TRUE(s.at("processes").at("agent_2").at("killed_by_plan").get<bool>());
+    EXPECT_EQ(s.at("processes").at("agent_2#1").at("exit_code"), 0);
+    EXPECT_TRUE(fs::exists(run / "faults.log"));
+    // The restarted agent's messages were accepted as a new incarnation, not rejected as replays.
+    const auto t1 = load_json(run / "agent_1" / "traffic.json");
+    EXPECT_GT(t1.at("peer_restarts_seen").get<long>(), 0);
+    EXPECT_EQ(t1.at("rejections").value("replayed_sequence", 0), 0);
+    const auto t2 = load_json(run / "agent_2" / "traffic.json");
+    EXPECT_GE(t2.at("resumed_from_step").get<long>(), 100);
+    check_rejoin(run, scenario, 2, (std::string(algorithm) + " SIGKILL + restart of agent 2").c_str());
+  }
+}
+
+TEST(FaultPlans, PartitionedAgentRejoinsAfterTheHeal) {
+  std::string why;
+  if (!netns_available(&why)) GTEST_SKIP() << "partition test skipped: " << why;
+  const fs::path dir = fs::path(::testing::TempDir()) / "fp_partition";
+  fs::remove_all(dir);
+  const auto scenario = short_scenario(dir, 50);
+  const auto plan = write_plan(dir, "partition",
+                               "description: agent 2 cut off for 6 s\n"
+                               "events:\n"
+                               "  - {at: 2, action: partition, agents: [2], duration: 6}\n");
+  NetnsGuard guard{"cfp" + std::to_string(::getpid() % 100000)};
+  const fs::path run = dir / "run";
+  const auto r = run_coopnav("run " + scenario.string() + " --algorithms imdcl --no-plots --pace 2.5 --out " +
+                             run.string() + " --fault-plan " + plan.string() + " --netns " + guard.prefix);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto s = load_json(run / "summary.json");
+  const auto& log = s.at("fault_plan").at("log");
+  ASSERT_EQ(log.size(), 2u);
+  EXPECT_EQ(log[1].at("what"), "heal (partition over)");
+  EXPECT_EQ(membership_step(run, 2, 2, "cut_off") >= 0, true) << "agent 2 never noticed it was cut off";
+  check_rejoin(run, scenario, 2, "imdcl partition of agent 2 for 6 s (nftables)");
+  std::printf("[figure] partition: heal at step %ld, admitted at step %ld\n",
+              log[1].at("slowest_step").get<long>(), membership_step(run, 1, 2, "admitted"));
+}
+
+TEST(FaultPlans, ReliableQosUnderNftablesLossEqualsLossFree) {
+  std::string why;
+  if (!netns_available(&why)) GTEST_SKIP() << "loss test skipped: " << why;
+  const fs::path dir = fs::path(::testing::TempDir()) / "fp_loss";
+  fs::remove_all(dir);
+  const auto scenario = short_scenario(dir, 30);
+  const auto plan = write_plan(dir, "loss", "description: 30 % loss on every link\nevents:\n"
+                                            "  - {at: 0, action: loss, percent: 30, agents: all}\n");
+  NetnsGuard guard{"cfl" + std::to_string(::getpid() % 100000)};
+  const fs::path run = dir / "run";
+  const auto r = run_coopnav("run " + scenario.string() + " --algorithms imdcl --no-plots --out " + run.string() +
+                             " --fault-plan " + plan.string() + " --netns " + guard.prefix);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const sim::Simulator sim(io::load_scenario(scenario.string()));
+  const auto clean = protocol::run_team_in_process(sim, protocol::Algorithm::Imdcl, 0, protocol::team_config(sim));
+  double worst = 0;
+  for (const auto& [id, track] : clean.robots) {
+    const auto rows = test::read_state(run / ("agent_" + std::to_string(id)) / "state.csv", 3);
+    ASSERT_EQ(rows.size(), track.estimates.size());
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      worst = std::max({worst, test::rel(rows[k].x, track.estimates[k].x), test::rel(rows[k].P, track.estimates[k].P)});
+    }
+  }
+  EXPECT_LE(worst, 1e-9);
+  const auto s = load_json(run / "summary.json");
+  std::printf("[figure] imdcl, 30 %% nftables loss on every link, reliable QoS: all %ld steps equal to the loss-free "
+              "run (max rel dev %.1e), wall %.1f s\n",
+              sim.num_steps(), worst, s.at("wall_time_s").get<double>());
+}
