@@ -201,7 +201,7 @@ TEST(FaultPlans, KilledAgentRestartsAndRejoins) {
                                  "  - {at_step: 100, action: kill, agent: 2}\n"
                                  "  - {at_step: 130, action: restart, agent: 2}\n");
     const fs::path run = dir / "run";
-    const auto r = run_coopnav("run " + scenario.string() + " --algorithms " + algorithm + " --no-plots --pace 4 --out " +
+    const auto r = run_coopnav("run " + scenario.string() + " --algorithms " + algorithm + " --no-plots --agent-log-level info --pace 4 --out " +
                                run.string() + " --fault-plan " + plan.string() + " --domain " +
                                std::to_string(test::private_domain(40 + (algorithm[5] == '_'))));
     ASSERT_EQ(r.status, 0) << r.output;
@@ -238,7 +238,7 @@ TEST(FaultPlans, PartitionedAgentRejoinsAfterTheHeal) {
                                "  - {at: 2, action: partition, agents: [2], duration: 6}\n");
   NetnsGuard guard{"cfp" + std::to_string(::getpid() % 100000)};
   const fs::path run = dir / "run";
-  const auto r = run_coopnav("run " + scenario.string() + " --algorithms imdcl --no-plots --pace 2.5 --out " +
+  const auto r = run_coopnav("run " + scenario.string() + " --algorithms imdcl --no-plots --agent-log-level info --pace 2.5 --out " +
                              run.string() + " --fault-plan " + plan.string() + " --netns " + guard.prefix);
   ASSERT_EQ(r.status, 0) << r.output;
   const auto s = load_json(run / "summary.json");

@@ -257,10 +257,15 @@ public:
       const int r = static_cast<int>(last_snapshot_->admitted());
       const long first = static_cast<long>(last_snapshot_->step()) + 1;
       const auto it = announced_.find(first);
-      const bool announced = (it != announced_.end() && it->second.count(r)) || step_ > first || !live_.count(r);
+      // Done once it announced its first step, or we are past it, or it was lost again after its admission
+      // (before step `first` it is not live yet).
+      const bool announced = (it != announced_.end() && it->second.count(r)) || step_ > first ||
+                             (step_ == first && !live_.count(r));
       if (announced) {
+        spdlog::info("agent {}: robot {} announced step {} (we are at {}): snapshot delivered", id_, r, first, step_);
         last_snapshot_.reset();
       } else {
+        spdlog::info("agent {}: team snapshot of step {} for robot {} sent again", id_, last_snapshot_->step(), r);
         out_.publish(*last_snapshot_, last_snapshot_->step(), t_);
       }
     }
@@ -479,6 +484,8 @@ private:
       members.insert(*snapshot_for_);
       for (int m : members) snap.members().push_back(static_cast<uint32_t>(m));
       Traits::fill_snapshot(estimator_, snap);
+      snap.step(step_);  // (publish stamps a copy; the kept one must know its step too)
+      spdlog::info("agent {}: team snapshot of step {} for robot {} sent", id_, step_, *snapshot_for_);
       out_.publish(snap, step_, t_);
       snapshot_for_.reset();
       // Repeated from idle() until the robot announces its first step: a reader that matched late (the
