@@ -1,5 +1,6 @@
-// Private to coopnav_io: a YAML node with its key path and file, through which every loader reads values, so every
-// error names <file>:<line>: <key path>: <what was expected> (yaml_errors.hpp) and every map is checked for unknown keys.
+// A YAML node with its key path, the file it came from and a fallback line: every value of a config file is
+// read through a Field, so every error names the file, the key path, the 1-based line and what was expected
+// (ConfigError). Private to coopnav_io (scenario, VIO scenario and fault-plan loaders).
 #pragma once
 
 #include <yaml-cpp/yaml.h>
