@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
                  "to this CSV (bench/dds_scale.py --latency)");
   app.add_flag("--resume", resume,
                "restart after a crash: continue from the last line of RUN/agent_<id>/state.csv and ask the team "
-               "to admit this robot again (docs/RELIABILITY_faults.md)");
+               "to admit this robot again (RELIABILITY.md)");
   app.add_option("--join-timeout", join_timeout,
                  "a robot cut off from the team (or restarted) that is not admitted within this many seconds goes on "
                  "alone by dead reckoning");

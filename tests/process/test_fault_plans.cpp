@@ -1,7 +1,7 @@
 // `coopnav run --fault-plan`: real agent processes under a fault plan, checked against an independent
 // reference, the centralized EKF (Kia et al. Algorithm 1) run in this test over the same sensor streams with
 // the same membership events: a robot is dropped at the step the team lost it and put back, with its own
-// estimate and zero cross-covariance, at the step the team admitted it again (docs/RELIABILITY_faults.md).
+// estimate and zero cross-covariance, at the step the team admitted it again (RELIABILITY.md).
 //  - restart: SIGKILL of agent 2, restarted with --resume: its files continue without a gap, it is
 //    admitted again, and from then on every robot equals the reference (no root needed);
 //  - partition and heal: agent 2 cut off by nftables in its namespace, healed; the rest go on meanwhile

@@ -33,7 +33,7 @@ public:
   /// A robot leaves the team for good: its blocks are marginalized out (rows/columns removed).
   void remove_robot(int id);
   /// A robot (re)joins at `step`, time `t`, with its own estimate and zero cross-covariance to everyone
-  /// (what the decentralized filters promise after a rejoin: see docs/RELIABILITY_faults.md).
+  /// (what the decentralized filters promise after a rejoin: see RELIABILITY.md).
   void add_robot(const RobotInit& robot, long step, double t);
 
   bool has_robot(int id) const;

@@ -114,7 +114,7 @@ public:
   /// Measurements rejected by the chi-square gate (as master).
   virtual long gate_rejections() const = 0;
 
-  // --- Rejoin (partition and heal, restart; docs/RELIABILITY_faults.md) ---------------------------------
+  // --- Rejoin (partition and heal, restart; RELIABILITY.md) ---------------------------------
   /// A change of the team as this node saw it: "lost", "cut_off" (this node lost the majority and waits
   /// to be admitted), "admitted" (a robot, or this node, is a member again from `step`), "gave_up".
   struct MembershipEvent {
