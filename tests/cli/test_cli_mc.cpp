@@ -8,38 +8,12 @@
 #include <sstream>
 #include <string>
 
+#include "cli_test_support.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
-
-struct Result {
-  int status = -1;
-  std::string output;
-};
-
-// Runs a shell command line, stdout and stderr together.
-Result sh(const std::string& command) {
-  const std::string cmd = command + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, p)) r.output += buf;
-  const int status = pclose(p);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-Result run(const std::string& args) { return sh(std::string(COOPNAV_EXE) + " " + args); }
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-nlohmann::json load(const fs::path& p) { return nlohmann::json::parse(slurp(p)); }
+using namespace coopnav::cli_test;
 
 const std::string kScenario = std::string(COOPNAV_SOURCE_DIR) + "/configs/scenarios/kia_fig3.yaml";
 

@@ -11,34 +11,14 @@
 #include <sstream>
 #include <string>
 
+#include "cli_test_support.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
+using namespace coopnav::cli_test;
 
-struct Result {
-  int status = -1;
-  std::string output;
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = std::string(COOPNAV_EXE) + " " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, p)) r.output += buf;
-  const int status = pclose(p);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string scenario(const char* name) { return std::string(COOPNAV_SOURCE_DIR) + "/configs/scenarios/" + name; }
 std::string domain(int offset) { return std::to_string(100 + (static_cast<int>(::getpid()) + 11 * offset) % 120); }
-
-nlohmann::json load(const fs::path& p) {
-  std::ifstream f(p);
-  return nlohmann::json::parse(f);
-}
 
 }  // namespace
 

@@ -12,37 +12,16 @@
 #include <string>
 #include <vector>
 
+#include "cli_test_support.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
-
-struct Result {
-  int status = -1;
-  std::string output;
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = std::string(COOPNAV_EXE) + " " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, p)) r.output += buf;
-  const int status = pclose(p);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string scenario(const char* name) { return std::string(COOPNAV_SOURCE_DIR) + "/configs/scenarios/" + name; }
+using namespace coopnav::cli_test;
 
 bool have_data() {
   return std::getenv("COOPNAV_DATA_DIR") ||
          fs::exists(fs::path(COOPNAV_SOURCE_DIR) / ".." / "shared" / "data" / "trajectories" / "udel_gore.txt");
-}
-
-nlohmann::json load(const fs::path& p) {
-  std::ifstream f(p);
-  return nlohmann::json::parse(f);
 }
 
 /// Columns 0..1 and 2..6 and 13..26 of vio.csv (frame, t, errors, NEES, poses): everything but the timings.
