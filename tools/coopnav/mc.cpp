@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "ordered_parallel.hpp"
 #include "progress.hpp"
 #include "coopnav/eval/metrics.hpp"
 #include "coopnav/eval_run/plotting.hpp"
@@ -323,50 +324,24 @@ void run_mc(const McOptions& o) {
   // Task i = (run i / nalg, algorithm i % nalg). Workers take tasks in order; finished outcomes are reduced in
   // task order (a small reorder buffer), so the sums never depend on which thread finished first.
   std::vector<AlgorithmAccumulator> acc(nalg);
-  std::map<std::size_t, RunOutcome> pending;
-  std::size_t next_reduce = 0;
-  std::mutex mutex;
-  std::atomic<std::size_t> next_task{0};
-  std::atomic<bool> failed{false};
-  std::string failure;
   Progress progress(total);
   const auto start = Clock::now();
-
-  auto worker = [&] {
-    for (;;) {
-      const std::size_t i = next_task.fetch_add(1);
-      if (i >= total || failed) return;
-      const auto alg = algorithms[i % nalg];
-      const std::uint64_t run = o.seed_offset + i / nalg;
-      RunOutcome r;
-      const fs::path save_dir = static_cast<int>(i / nalg) == o.save_run
-                                    ? out / ("run_" + std::to_string(run)) / protocol::to_string(alg)
-                                    : fs::path();
-      try {
-        r = run_one(sim, alg, run, save_dir);
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!failed) failure = std::string(protocol::to_string(alg)) + ", run " + std::to_string(run) + ": " + e.what();
-        failed = true;
-        return;
-      }
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        pending.emplace(i, std::move(r));
-        for (auto it = pending.find(next_reduce); it != pending.end(); it = pending.find(next_reduce)) {
-          accumulate(acc[next_reduce % nalg], it->second, steps);
-          pending.erase(it);
-          ++next_reduce;
-        }
-      }
-      progress.tick();
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int j = 0; j < jobs; ++j) threads.emplace_back(worker);
-  for (auto& t : threads) t.join();
+  ordered_parallel(
+      total, jobs,
+      [&](std::size_t i) {
+        const auto alg = algorithms[i % nalg];
+        const std::uint64_t run = o.seed_offset + i / nalg;
+        const fs::path save_dir = static_cast<int>(i / nalg) == o.save_run
+                                      ? out / ("run_" + std::to_string(run)) / protocol::to_string(alg)
+                                      : fs::path();
+        return run_one(sim, alg, run, save_dir);
+      },
+      [&](std::size_t i, const RunOutcome& r) { accumulate(acc[i % nalg], r, steps); },
+      [&](std::size_t i) {
+        return std::string(protocol::to_string(algorithms[i % nalg])) + ", run " + std::to_string(o.seed_offset + i / nalg);
+      },
+      [&] { progress.tick(); });
   progress.finish();
-  if (failed) throw std::runtime_error("mc: " + failure);
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
 
   const auto bounds = eval::anees_bounds(3, o.runs);

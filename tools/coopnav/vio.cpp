@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "ordered_parallel.hpp"
 #include "coopnav/eval_run/plotting.hpp"
 #include "coopnav/io/results.hpp"
 #include "coopnav/io/vio_scenario.hpp"
@@ -157,47 +158,22 @@ void run_vio_mc(const VioMcOptions& o) {
   spdlog::info("mc: {} runs of VIO scenario '{}' ({} robots) on {} threads -> {}", o.runs, s.name, s.robots.size(),
                jobs, out.string());
   vio_sim::VioMonteCarlo mc(s.rpe_segments);
-  std::map<std::size_t, RunOutcome> pending;
-  std::size_t next_reduce = 0;
-  std::mutex mutex;
-  std::atomic<std::size_t> next_task{0};
-  std::atomic<bool> failed{false};
-  std::string failure;
   const std::size_t total = static_cast<std::size_t>(o.runs);
   Progress progress(total);
   const auto start = Clock::now();
-  auto worker = [&] {
-    for (;;) {
-      const std::size_t i = next_task.fetch_add(1);
-      if (i >= total || failed) return;
-      const std::uint64_t run = o.seed_offset + i;
-      const fs::path save = static_cast<int>(i) == o.save_run ? out / ("run_" + std::to_string(run)) : fs::path();
-      RunOutcome r;
-      try {
-        r = run_once(s, run, save);
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!failed) failure = "run " + std::to_string(run) + ": " + e.what();
-        failed = true;
-        return;
-      }
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        pending.emplace(i, std::move(r));
-        for (auto it = pending.find(next_reduce); it != pending.end(); it = pending.find(next_reduce)) {
-          for (const auto& [id, ro] : it->second) mc.add(id, ro.result, ro.seconds);
-          pending.erase(it);
-          ++next_reduce;
-        }
-      }
-      progress.tick();
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int j = 0; j < jobs; ++j) threads.emplace_back(worker);
-  for (auto& t : threads) t.join();
+  ordered_parallel(
+      total, jobs,
+      [&](std::size_t i) {
+        const std::uint64_t run = o.seed_offset + i;
+        const fs::path save = static_cast<int>(i) == o.save_run ? out / ("run_" + std::to_string(run)) : fs::path();
+        return run_once(s, run, save);
+      },
+      [&](std::size_t, const RunOutcome& r) {
+        for (const auto& [id, ro] : r) mc.add(id, ro.result, ro.seconds);
+      },
+      [&](std::size_t i) { return "run " + std::to_string(o.seed_offset + i); },
+      [&] { progress.tick(); });
   progress.finish();
-  if (failed) throw std::runtime_error("mc: " + failure);
   nlohmann::json summary = summary_head(s, "coopnav mc");
   summary["runs"] = o.runs;
   summary["seed_offset"] = o.seed_offset;
