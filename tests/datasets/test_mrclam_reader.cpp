@@ -105,6 +105,8 @@ const BrokenCase kBroken[] = {
      "Landmark_Groundtruth.dat:0: landmark 7 has no barcode in"},
     {"robot_file_unknown_robot", "Robot9_Odometry.dat", "100.0 0.1 0.0\n",
      "Robot9_Odometry.dat:0: unknown robot file: robot 9 has no barcode in"},
+    {"robot_number_out_of_range", "Robot99999999999_Odometry.dat", "100.0 0.1 0.0\n",  // fuzz_mrclam crash
+     "Robot99999999999_Odometry.dat:0: unknown robot file: robot number 99999999999 is out of range"},
     {"robot_file_is_landmark", "Robot3_Odometry.dat", "100.0 0.1 0.0\n",
      "Robot3_Odometry.dat:0: unknown robot file: subject 3 is a landmark in"},
     {"robot_file_bad_name", "Robot1_Odom.dat", "100.0 0.1 0.0\n",

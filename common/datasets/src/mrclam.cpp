@@ -259,6 +259,9 @@ Dataset read_mrclam(const std::string& directory) {
                          "unknown robot file (expected RobotN_Odometry.dat, RobotN_Measurement.dat or "
                          "RobotN_Groundtruth.dat)");
     }
+    if (m[1].length() > 6) {  // std::stoi would throw out_of_range (found by fuzz_mrclam)
+      throw DatasetError(path, 0, "unknown robot file: robot number " + m[1].str() + " is out of range");
+    }
     const int id = std::stoi(m[1].str());
     if (!d.subject_to_barcode.count(id)) {
       throw DatasetError(path, 0, "unknown robot file: robot " + std::to_string(id) + " has no barcode in " + barcodes);
