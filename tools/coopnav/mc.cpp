@@ -15,7 +15,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -24,10 +23,10 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "mc_output.hpp"
 #include "ordered_parallel.hpp"
 #include "progress.hpp"
 #include "coopnav/eval/metrics.hpp"
-#include "coopnav/eval_run/plotting.hpp"
 #include "coopnav/eval_run/run_dir.hpp"
 #include "coopnav/io/results.hpp"
 #include "coopnav/io/scenario.hpp"
@@ -195,15 +194,6 @@ std::vector<protocol::Algorithm> parse_algorithms(const std::string& list) {
   return out;
 }
 
-std::string utc_stamp(const char* format) {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[64];
-  std::strftime(buf, sizeof buf, format, &tm);
-  return buf;
-}
-
 double ratio(double a, double b) { return b > 0 ? a / b : 0.0; }
 
 void write_timeseries(const fs::path& path, const AlgorithmAccumulator& acc) {
@@ -360,11 +350,7 @@ void run_mc(const McOptions& o) {
   summary["metadata"] = {{"tool", "coopnav mc"},
                          {"created_utc", utc_stamp("%Y-%m-%dT%H:%M:%SZ")},
                          {"hardware_threads", std::thread::hardware_concurrency()},
-#ifdef NDEBUG
-                         {"optimized_build", true},
-#else
-                         {"optimized_build", false},
-#endif
+                         {"optimized_build", kOptimizedBuild},
                          {"error_convention", "truth - estimate, heading wrapped"},
                          {"runs_used", "noise streams seed_offset .. seed_offset + runs - 1 on the scenario's world"}};
   for (std::size_t a = 0; a < nalg; ++a) {
@@ -386,14 +372,7 @@ void run_mc(const McOptions& o) {
   }
   io::write_json_atomic(out / "summary.json", summary);
   print_mc_table(summary);
-  if (o.plots && eval_run::run_plot_script("plot_mc.py", {out.string()})) {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(out))
-      if (e.path().extension() == ".png") names.push_back(e.path().filename().string());
-    std::sort(names.begin(), names.end());
-    summary["plots"] = names;
-    io::write_json_atomic(out / "summary.json", summary);
-  }
+  if (o.plots) plot_and_list(out, "plot_mc.py", summary);
   if (o.save_run >= 0) {
     for (auto alg : algorithms) {
       const auto dir = out / ("run_" + std::to_string(o.seed_offset + static_cast<std::uint64_t>(o.save_run))) /

@@ -10,14 +10,13 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <ctime>
 #include <map>
 #include <mutex>
 #include <thread>
 
 #include "commands.hpp"
+#include "mc_output.hpp"
 #include "ordered_parallel.hpp"
-#include "coopnav/eval_run/plotting.hpp"
 #include "coopnav/io/results.hpp"
 #include "coopnav/io/vio_scenario.hpp"
 #include "coopnav/process/launcher.hpp"
@@ -31,15 +30,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-std::string utc(const char* format) {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[64];
-  std::strftime(buf, sizeof buf, format, &tm);
-  return buf;
-}
 
 void check_algorithms(const std::string& list) {
   if (list.empty() || list == "msckf") return;
@@ -107,14 +97,7 @@ void finish(const fs::path& out, nlohmann::json& summary, const vio_sim::VioMont
   mc.write_timeseries(out / "timeseries_msckf.csv");
   io::write_json_atomic(out / "summary.json", summary);
   print_table(summary);
-  if (plots && eval_run::run_plot_script("plot_vio.py", {out.string()})) {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(out))
-      if (e.path().extension() == ".png") names.push_back(e.path().filename().string());
-    std::sort(names.begin(), names.end());
-    summary["plots"] = names;
-    io::write_json_atomic(out / "summary.json", summary);
-  }
+  if (plots) plot_and_list(out, "plot_vio.py", summary);
   std::printf("results in %s\n", out.string().c_str());
 }
 
@@ -124,12 +107,8 @@ nlohmann::json summary_head(const io::VioScenario& s, const char* tool) {
   j["algorithm"] = "msckf";
   j["scenario"] = io::to_json(s);
   j["metadata"] = {{"tool", tool},
-                   {"created_utc", utc("%Y-%m-%dT%H:%M:%SZ")},
-#ifdef NDEBUG
-                   {"optimized_build", true},
-#else
-                   {"optimized_build", false},
-#endif
+                   {"created_utc", utc_stamp("%Y-%m-%dT%H:%M:%SZ")},
+                   {"optimized_build", kOptimizedBuild},
                    {"definitions",
                     "ori/pos_rmse: time average of the RMSE over runs per frame (Table II); *_rms_all: RMS over all "
                     "runs and frames; anees_*: mean over frames of the average NEES over runs (3 dof), bounds "
@@ -153,7 +132,7 @@ void run_vio_mc(const VioMcOptions& o) {
     s.robots = kept;
   }
   const int jobs = o.jobs > 0 ? o.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  const fs::path out = o.out.empty() ? fs::path("runs") / ("mc_" + s.name + "_" + utc("%Y%m%d-%H%M%S")) : fs::path(o.out);
+  const fs::path out = o.out.empty() ? fs::path("runs") / ("mc_" + s.name + "_" + utc_stamp("%Y%m%d-%H%M%S")) : fs::path(o.out);
   fs::create_directories(out);
   spdlog::info("mc: {} runs of VIO scenario '{}' ({} robots) on {} threads -> {}", o.runs, s.name, s.robots.size(),
                jobs, out.string());
@@ -185,7 +164,7 @@ void run_vio_mc(const VioMcOptions& o) {
 void run_vio_processes(const VioRunOptions& o) {
   check_algorithms(o.algorithms);
   const io::VioScenario s = io::load_vio_scenario(o.scenario);
-  const fs::path out = o.out.empty() ? fs::path("runs") / ("run_" + s.name + "_" + utc("%Y%m%d-%H%M%S")) : fs::path(o.out);
+  const fs::path out = o.out.empty() ? fs::path("runs") / ("run_" + s.name + "_" + utc_stamp("%Y%m%d-%H%M%S")) : fs::path(o.out);
   fs::remove_all(out);
   fs::create_directories(out);
   // The number of frames, for the progress bar (the agents build the same world).
