@@ -4,9 +4,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <fstream>
 #include <set>
-#include <sstream>
 
 #include "yaml_field.hpp"
 
@@ -110,12 +108,7 @@ FaultEvent parse_event(const Field& f) {
 }
 
 FaultPlan parse_root(const std::string& text, const std::string& file) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(file, "", e.mark.is_null() ? 0 : e.mark.line + 1, "invalid YAML: " + e.msg);
-  }
+  const YAML::Node root = detail::load_yaml(text, file);
   const Field top(root, "", file, 1);
   if (!root.IsMap()) top.fail("expected a map with 'events' (a fault plan), got something else");
   top.allow_keys({"name", "description", "events"});
@@ -164,11 +157,7 @@ std::vector<int> FaultPlan::robots_named() const {
 }
 
 FaultPlan load_fault_plan(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path, "", 0, "cannot open the fault-plan file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_root(ss.str(), path);
+  return parse_root(detail::read_config_file(path, "fault-plan file"), path);
 }
 
 FaultPlan parse_fault_plan(const std::string& yaml_text, const std::string& file_name) {

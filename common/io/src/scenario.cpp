@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -49,6 +48,16 @@ std::string join_ids(const std::vector<int>& ids) {
   return s;
 }
 
+/// An id (1..999) not in `seen` (id -> line of its first definition), then recorded there.
+int unique_id(const Field& f, std::map<int, int>& seen, const char* what) {
+  const int id = f.robot_id();
+  if (auto it = seen.find(id); it != seen.end()) {
+    f.fail("duplicate " + std::string(what) + " id " + std::to_string(id) + " (first defined at line " +
+           std::to_string(it->second) + ")");
+  }
+  seen[id] = f.line();
+  return id;
+}
 
 /// A time that must be a positive multiple of dt; returns the number of steps.
 long steps_of(const Field& f, double value, double dt, const char* what) {
@@ -107,12 +116,7 @@ public:
                       "algorithm", "algorithm_options"});
     s_.source_file = file_;
     s_.name = root_.req("name").str();
-    {
-      const Field f = root_.req("seed");
-      const long long v = f.integer();
-      if (v < 0) f.fail("expected an integer >= 0, got '" + f.str() + "'");
-      s_.seed = static_cast<std::uint64_t>(v);
-    }
+    s_.seed = static_cast<std::uint64_t>(root_.req("seed").integer_at_least(0));
     s_.dt = root_.req("dt").positive();
     {
       const Field f = root_.req("duration");
@@ -120,12 +124,7 @@ public:
       s_.num_steps = static_cast<long>(std::llround(s_.duration / s_.dt));
       if (s_.num_steps < 1) f.fail("expected duration >= dt");
     }
-    if (auto f = root_.opt("initial_estimate")) {
-      s_.initial_estimate = f->str();
-      if (s_.initial_estimate != "sampled" && s_.initial_estimate != "truth") {
-        f->fail("expected 'sampled' or 'truth', got '" + s_.initial_estimate + "'");
-      }
-    }
+    if (auto f = root_.opt("initial_estimate")) s_.initial_estimate = f->one_of({"sampled", "truth"});
     if (auto f = root_.opt("algorithm")) s_.algorithm = f->str();
     if (auto f = root_.opt("algorithm_options")) {
       f->expect_map();
@@ -161,13 +160,7 @@ private:
       r.expect_map();
       r.allow_keys({"id", "initial_pose", "initial_sigma", "motion", "odometry_noise", "measurement_noise", "leave_at"});
       RobotConfig rc;
-      const Field id = r.req("id");
-      rc.id = id.robot_id();
-      if (auto it = seen.find(rc.id); it != seen.end()) {
-        id.fail("duplicate robot id " + std::to_string(rc.id) + " (first defined at line " +
-                std::to_string(it->second) + ")");
-      }
-      seen[rc.id] = id.line();
+      rc.id = unique_id(r.req("id"), seen, "robot");
       rc.initial_pose = pose3(r.req("initial_pose"));
       if (auto f = r.opt("initial_sigma")) rc.initial_sigma = sigma3(*f);
       {
@@ -258,15 +251,10 @@ private:
       l.allow_keys({"id", "x", "y", "sigma"});
       Landmark lm;
       const Field id = l.req("id");
-      lm.id = id.robot_id();
-      if (auto it = seen.find(lm.id); it != seen.end()) {
-        id.fail("duplicate landmark id " + std::to_string(lm.id) + " (first defined at line " +
-                std::to_string(it->second) + ")");
-      }
+      lm.id = unique_id(id, seen, "landmark");
       if (s_.robot_index(lm.id) >= 0) {
         id.fail("landmark id " + std::to_string(lm.id) + " is also a robot id; ids must be distinct");
       }
-      seen[lm.id] = id.line();
       lm.position = {l.req("x").number(), l.req("y").number()};
       if (auto sg = l.opt("sigma")) lm.sigma = sg->non_negative();
       s_.landmarks.push_back(lm);
@@ -459,13 +447,7 @@ namespace {
 
 Scenario parse_root(const std::string& text, const std::string& file_name) {
   check_yaml_characters(text, file_name);
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(file_name, "", e.mark.is_null() ? 0 : e.mark.line + 1, "invalid YAML: " + e.msg);
-  }
-  return Parser(root, file_name).parse();
+  return Parser(detail::load_yaml(text, file_name), file_name).parse();
 }
 
 }  // namespace
@@ -518,11 +500,7 @@ std::vector<int> Scenario::robot_ids() const {
 }
 
 Scenario load_scenario(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path, "", 0, "cannot open the scenario file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_root(ss.str(), path);
+  return parse_root(detail::read_config_file(path, "scenario file"), path);
 }
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& file_name) {

@@ -6,9 +6,7 @@
 
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <set>
-#include <sstream>
 
 #include "yaml_field.hpp"
 
@@ -29,18 +27,10 @@ public:
     if (!root_.is_map()) root_.fail("expected the scenario to be a map with keys name, type, seed, trajectory, robots, ...");
     root_.allow_keys({"name", "type", "seed", "trajectory", "start", "duration", "robots", "simulation", "imu_noise",
                       "estimator", "initial", "metrics"});
-    {
-      const Field f = root_.req("type");
-      if (f.str() != "vio") f.fail("expected 'vio', got '" + f.str() + "'");
-    }
+    root_.req("type").one_of({"vio"});
     s_.source_file = file_;
     s_.name = root_.req("name").str();
-    {
-      const Field f = root_.req("seed");
-      const long long v = f.integer();
-      if (v < 0) f.fail("expected an integer >= 0, got '" + f.str() + "'");
-      s_.seed = static_cast<std::uint64_t>(v);
-    }
+    s_.seed = static_cast<std::uint64_t>(root_.req("seed").integer_at_least(0));
     std::string default_traj;
     if (auto f = root_.opt("trajectory")) default_traj = trajectory(*f);
     if (auto f = root_.opt("start")) s_.start = f->non_negative();
@@ -119,32 +109,20 @@ private:
                   "start_distance", "distortion"});
     if (auto g = f.opt("cam_rate")) s_.cam_rate = g->positive();
     if (auto g = f.opt("imu_rate")) s_.imu_rate = g->positive();
-    if (auto g = f.opt("features_per_frame")) {
-      const long long v = g->integer();
-      if (v < 1 || v > 10000) g->fail("expected an integer in 1..10000, got '" + g->str() + "'");
-      s_.features_per_frame = static_cast<int>(v);
-    }
+    if (auto g = f.opt("features_per_frame")) s_.features_per_frame = static_cast<int>(g->integer_in(1, 10000));
     if (auto g = f.opt("pixel_sigma")) s_.pixel_sigma = g->non_negative();
     if (auto g = f.opt("min_depth")) s_.min_depth = g->positive();
     if (auto g = f.opt("max_depth")) s_.max_depth = g->positive();
     if (s_.max_depth <= s_.min_depth) f.fail_at("max_depth", "expected max_depth > min_depth");
     if (auto g = f.opt("knot_dt")) s_.knot_dt = g->positive();
     if (auto g = f.opt("start_distance")) s_.start_distance = g->non_negative();
-    if (auto g = f.opt("distortion")) {
-      s_.distortion = g->str();
-      if (s_.distortion != "radtan" && s_.distortion != "equidistant")
-        g->fail("expected 'radtan' or 'equidistant', got '" + s_.distortion + "'");
-    }
+    if (auto g = f.opt("distortion")) s_.distortion = g->one_of({"radtan", "equidistant"});
     if (s_.imu_rate < s_.cam_rate) f.fail_at("imu_rate", "expected imu_rate >= cam_rate");
   }
 
   void estimator(const Field& f) {
     f.allow_keys({"clones", "fej", "zupt", "pixel_sigma", "chi2_confidence", "calibration"});
-    if (auto g = f.opt("clones")) {
-      const long long v = g->integer();
-      if (v < 2 || v > 100) g->fail("expected an integer in 2..100, got '" + g->str() + "'");
-      s_.clones = static_cast<int>(v);
-    }
+    if (auto g = f.opt("clones")) s_.clones = static_cast<int>(g->integer_in(2, 100));
     if (auto g = f.opt("fej")) s_.fej = g->boolean();
     if (auto g = f.opt("zupt")) s_.zupt = g->boolean();
     if (auto g = f.opt("pixel_sigma")) s_.estimator_pixel_sigma = g->positive();
@@ -185,21 +163,8 @@ private:
   VioScenario s_;
 };
 
-YAML::Node load_yaml(const std::string& text, const std::string& file_name) {
-  try {
-    return YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(file_name, "", e.mark.is_null() ? 0 : e.mark.line + 1, "invalid YAML: " + e.msg);
-  }
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path, "", 0, "cannot open the scenario file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using detail::load_yaml;
+std::string read_file(const std::string& path) { return detail::read_config_file(path, "scenario file"); }
 
 }  // namespace
 

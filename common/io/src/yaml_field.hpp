@@ -1,13 +1,16 @@
 // A YAML node with its key path, the file it came from and a fallback line: every value of a config file is
 // read through a Field, so every error names the file, the key path, the 1-based line and what was expected
-// (ConfigError). Private to coopnav_io (scenario, VIO scenario and fault-plan loaders).
+// (ConfigError); load_yaml / read_config_file turn syntax errors and unreadable files into ConfigErrors too.
+// Private to coopnav_io (scenario, VIO scenario and fault-plan loaders).
 #pragma once
 
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -114,6 +117,28 @@ public:
       fail("expected an integer, got '" + node_.Scalar() + "'");
     }
   }
+  /// An integer >= lo: "expected an integer >= lo, got '...'".
+  long long integer_at_least(long long lo) const {
+    const long long v = integer();
+    if (v < lo) fail("expected an integer >= " + std::to_string(lo) + ", got '" + node_.Scalar() + "'");
+    return v;
+  }
+  /// An integer in lo..hi: "expected an integer in lo..hi, got '...'".
+  long long integer_in(long long lo, long long hi) const {
+    const long long v = integer();
+    if (v < lo || v > hi)
+      fail("expected an integer in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got '" + node_.Scalar() + "'");
+    return v;
+  }
+  /// A string that is one of `allowed`: "expected 'a', got '...'", "expected 'a' or 'b', got '...'".
+  std::string one_of(const std::vector<std::string>& allowed) const {
+    const std::string v = str();
+    if (std::find(allowed.begin(), allowed.end(), v) != allowed.end()) return v;
+    std::string list;
+    for (std::size_t i = 0; i < allowed.size(); ++i)
+      list += (i == 0 ? "" : i + 1 == allowed.size() ? " or " : ", ") + ("'" + allowed[i] + "'");
+    fail("expected " + list + ", got '" + v + "'");
+  }
   int robot_id() const {
     const long long v = integer();
     // 0 is the fusion center's sender id and ids >= 1000 are tools (common/transport/validation.hpp).
@@ -152,5 +177,23 @@ private:
   const std::string* file_;
   int fallback_line_;
 };
+
+/// YAML text parsed; a syntax error is a ConfigError "<file>:<line>: invalid YAML: ...".
+inline YAML::Node load_yaml(const std::string& text, const std::string& file_name) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(file_name, "", e.mark.is_null() ? 0 : e.mark.line + 1, "invalid YAML: " + e.msg);
+  }
+}
+
+/// The whole text of a config file; one that cannot be opened is a ConfigError "<path>: cannot open the <what>".
+inline std::string read_config_file(const std::string& path, const std::string& what) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path, "", 0, "cannot open the " + what);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
 
 }  // namespace coopnav::io::detail
