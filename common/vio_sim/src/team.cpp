@@ -8,6 +8,20 @@ std::uint64_t run_seed(std::uint64_t scenario_seed, std::uint64_t run) {
   return models::mix_seed(scenario_seed, run, 0x7669ULL);  // "vi"
 }
 
+namespace {
+
+/// The scenario's IMU noise densities: the same for the simulated IMU and the estimator's model.
+vio::ImuNoise imu_noise(const io::VioScenario& s) {
+  vio::ImuNoise n;
+  n.sigma_g = s.gyro_white;
+  n.sigma_wg = s.gyro_walk;
+  n.sigma_a = s.accel_white;
+  n.sigma_wa = s.accel_walk;
+  return n;
+}
+
+}  // namespace
+
 std::vector<VioSimConfig> sim_configs(const io::VioScenario& s, std::uint64_t run) {
   std::vector<VioSimConfig> out;
   for (const auto& r : s.robots) {
@@ -23,10 +37,7 @@ std::vector<VioSimConfig> sim_configs(const io::VioScenario& s, std::uint64_t ru
     c.pixel_sigma = s.pixel_sigma;
     c.min_depth = s.min_depth;
     c.max_depth = s.max_depth;
-    c.noise.sigma_g = s.gyro_white;
-    c.noise.sigma_wg = s.gyro_walk;
-    c.noise.sigma_a = s.accel_white;
-    c.noise.sigma_wa = s.accel_walk;
+    c.noise = imu_noise(s);
     if (s.distortion == "equidistant") {
       // TUM VI cam0 (512x512, equidistant), as in tests/vio.
       c.camera.model = vio::DistortionModel::kEquidistant;
@@ -45,10 +56,7 @@ std::vector<VioSimConfig> sim_configs(const io::VioScenario& s, std::uint64_t ru
 
 vio::VioOptions vio_options(const io::VioScenario& s) {
   vio::VioOptions o;
-  o.noise.sigma_g = s.gyro_white;
-  o.noise.sigma_wg = s.gyro_walk;
-  o.noise.sigma_a = s.accel_white;
-  o.noise.sigma_wa = s.accel_walk;
+  o.noise = imu_noise(s);
   o.max_clones = s.clones;
   o.msckf.use_fej = s.fej;
   o.msckf.pixel_sigma = s.estimator_pixel_sigma;
