@@ -1,4 +1,8 @@
 """Shared helpers of the coopnav plot scripts (matplotlib, Agg backend)."""
+import json
+import os
+import sys
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -11,6 +15,31 @@ def read_csv(path):
     data = np.genfromtxt(path, delimiter=",", names=True, dtype=float)
     data = np.atleast_1d(data)
     return {name: np.asarray(data[name]) for name in data.dtype.names}
+
+
+def by_robot(ts):
+    """A time series with a 'robot' column split into {robot id: {column: array}} (ascending ids)."""
+    robots = sorted(set(int(r) for r in ts["robot"]))
+    return {r: {k: v[ts["robot"] == r] for k, v in ts.items()} for r in robots}
+
+
+def chi2_bound_lines(ax, lo, hi):
+    """The two-sided 95 % chi-square bounds of an ANEES (dashed, labelled) and its expectation 3 (dotted)."""
+    ax.axhline(lo, color="gray", ls="--", lw=0.8, label=f"95 % bounds [{lo:.2f}, {hi:.2f}]")
+    ax.axhline(hi, color="gray", ls="--", lw=0.8)
+    ax.axhline(3.0, color="gray", ls=":", lw=0.6)
+
+
+def mc_dir_main(doc, plot):
+    """main() of a script `NAME.py DIR` over a Monte Carlo directory: plot(DIR, summary.json) or the usage (2)."""
+    if len(sys.argv) != 2:
+        print(doc)
+        return 2
+    d = sys.argv[1]
+    with open(os.path.join(d, "summary.json")) as f:
+        summary = json.load(f)
+    plot(d, summary)
+    return 0
 
 
 def schedule_marks(ax, schedule, duration, with_labels=True):

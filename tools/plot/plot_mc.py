@@ -11,11 +11,10 @@
                         bounds for M runs (dof 3).
 Usage: plot_mc.py DIR
 """
-import json
 import os
 import sys
 
-from plot_common import plt, read_csv, save, schedule_marks
+from plot_common import by_robot, chi2_bound_lines, mc_dir_main, plt, read_csv, save, schedule_marks
 
 STYLE = {
     "dead_reckoning": dict(color="black", label="dead reckoning"),
@@ -25,11 +24,6 @@ STYLE = {
     "imdcl_alt": dict(color="tab:purple", label="IMDCL (alt.)", ls=":"),
     "ci": dict(color="tab:green", label="CI-based DCL [25]", ls="--"),
 }
-
-
-def by_robot(ts):
-    robots = sorted(set(int(r) for r in ts["robot"]))
-    return {r: {k: v[ts["robot"] == r] for k, v in ts.items()} for r in robots}
 
 
 def fig3(d, summary, series, robots, first_run=True):
@@ -109,9 +103,7 @@ def anees(d, summary, series, robots):
                 ax.plot(s["t"], s["anees"], color=st["color"], lw=3.5, alpha=0.3, label=st["label"])
             else:
                 ax.plot(s["t"], s["anees"], color=st["color"], ls=st.get("ls", "-"), lw=1.0, label=st["label"])
-        ax.axhline(lo, color="gray", ls="--", lw=0.8, label=f"95 % bounds [{lo:.2f}, {hi:.2f}]")
-        ax.axhline(hi, color="gray", ls="--", lw=0.8)
-        ax.axhline(3.0, color="gray", ls=":", lw=0.6)
+        chi2_bound_lines(ax, lo, hi)
         ax.set_yscale("log")
         ax.set_ylabel(f"robot {rid}: ANEES (dof 3)")
         ax.grid(alpha=0.3, which="both")
@@ -125,13 +117,7 @@ def anees(d, summary, series, robots):
     save(fig, os.path.join(d, "anees.png"))
 
 
-def main():
-    if len(sys.argv) != 2:
-        print(__doc__)
-        return 2
-    d = sys.argv[1]
-    with open(os.path.join(d, "summary.json")) as f:
-        summary = json.load(f)
+def plot_all(d, summary):
     series = {}
     for a in summary["algorithms"]:
         series[a] = by_robot(read_csv(os.path.join(d, f"timeseries_{a}.csv")))
@@ -140,8 +126,7 @@ def main():
     fig3(d, summary, series, robots, first_run=False)
     fig7(d, summary, series, robots)
     anees(d, summary, series, robots)
-    return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(mc_dir_main(__doc__, plot_all))

@@ -10,21 +10,15 @@
                        focal length and principal point (px); grey: RMSE over the runs.
 Usage: plot_vio.py DIR
 """
-import json
 import math
 import os
 import sys
 
 import numpy as np
 
-from plot_common import plt, read_csv, save
+from plot_common import by_robot, chi2_bound_lines, mc_dir_main, plt, read_csv, save
 
 COLORS = ["tab:red", "tab:blue", "tab:green", "tab:purple", "tab:orange", "tab:brown"]
-
-
-def by_robot(ts):
-    robots = sorted(set(int(r) for r in ts["robot"]))
-    return {r: {k: v[ts["robot"] == r] for k, v in ts.items()} for r in robots}
 
 
 def chi2_bounds(summary, rid):
@@ -66,9 +60,7 @@ def fig1(d, summary, series):
             ax = fig.add_subplot(gs[row, col + 1])
             ax.plot(t, s[key], color=c, lw=0.9, label=f"MSCKF ({note})")
             if key.startswith("anees"):
-                ax.axhline(lo, color="gray", ls="--", lw=0.8, label=f"95 % bounds [{lo:.2f}, {hi:.2f}]")
-                ax.axhline(hi, color="gray", ls="--", lw=0.8)
-                ax.axhline(3.0, color="gray", ls=":", lw=0.6)
+                chi2_bound_lines(ax, lo, hi)
             ax.set_ylabel(f"robot {rid}: {label}", fontsize=8)
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7, loc="upper left")
@@ -114,18 +106,11 @@ def calibration(d, summary, series):
     save(fig, os.path.join(d, "vio_calibration.png"))
 
 
-def main():
-    if len(sys.argv) != 2:
-        print(__doc__)
-        return 2
-    d = sys.argv[1]
-    with open(os.path.join(d, "summary.json")) as f:
-        summary = json.load(f)
+def plot_all(d, summary):
     series = by_robot(read_csv(os.path.join(d, summary.get("timeseries", "timeseries_msckf.csv"))))
     fig1(d, summary, series)
     calibration(d, summary, series)
-    return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(mc_dir_main(__doc__, plot_all))
