@@ -65,6 +65,20 @@ Eigen::MatrixXd matrix(const msg::Matrix& m, long rows, long cols, const char* w
   return e;
 }
 
+/// A state x of dimension n with its n x n covariance P ("<what> x of the wrong size", "<P_what> ...").
+void state(const std::vector<double>& x, const msg::Matrix& P, long n, const char* what, const char* P_what) {
+  if (static_cast<long>(x.size()) != n) bug(std::string(what) + " x of the wrong size");
+  finite(x, "x");
+  matrix(P, n, n, P_what);
+}
+/// The residual r_bar of an update message (at most 3 rows); returns its length.
+long r_bar(const std::vector<double>& r) {
+  const long d = static_cast<long>(r.size());
+  if (d > 3) bug("r_bar longer than 3");
+  finite(r, "r_bar");
+  return d;
+}
+
 // What the consumers of each accepted message rely on (the estimators convert with these calls).
 void use(const transport::TeamDescription& t, const msg::Odometry& m) {
   const auto o = transport::from_msg(m);
@@ -88,31 +102,22 @@ void use(const transport::TeamDescription& t, const msg::MeasurementSet& m) {
   for (const auto& z : m.measurements()) use(t, z);
 }
 void use(const transport::TeamDescription& t, const msg::Estimate& m) {
-  const int n = t.state_dim(m.robot());
-  if (static_cast<int>(m.x().size()) != n) bug("estimate x of the wrong size");
-  finite(m.x(), "x");
-  matrix(m.P(), n, n, "P");
+  state(m.x(), m.P(), t.state_dim(m.robot()), "estimate", "P");
 }
 void use(const transport::TeamDescription& t, const msg::JointEstimate& m) {
   long n = 0;
   for (auto id : m.robots()) n += t.state_dim(id);
-  if (static_cast<long>(m.x().size()) != n) bug("joint x of the wrong size");
-  finite(m.x(), "x");
-  matrix(m.P(), n, n, "joint P");
+  state(m.x(), m.P(), n, "joint", "joint P");
 }
 void use(const transport::TeamDescription& t, const msg::LandmarkMessage& m) {
   const int n = t.state_dim(m.sender());
-  if (static_cast<int>(m.x().size()) != n) bug("landmark x of the wrong size");
-  finite(m.x(), "x");
-  matrix(m.P(), n, n, "P");
+  state(m.x(), m.P(), n, "landmark", "P");
   if (m.Phi().rows() != 0 || m.Phi().cols() != 0) matrix(m.Phi(), n, n, "Phi");
   if (m.pi_ids().size() != m.Pi().size()) bug("pi_ids and Pi differ");
   for (std::size_t i = 0; i < m.Pi().size(); ++i) matrix(m.Pi()[i], n, t.state_dim(m.pi_ids()[i]), "Pi");
 }
 void use(const transport::TeamDescription& t, const msg::UpdateMessage& m) {
-  const long d = static_cast<long>(m.r_bar().size());
-  if (d > 3) bug("r_bar longer than 3");
-  finite(m.r_bar(), "r_bar");
+  const long d = r_bar(m.r_bar());
   const long na = d == 0 ? 0 : t.state_dim(m.sender()), nb = d == 0 ? 0 : t.state_dim(m.landmark_robot());
   matrix(m.Gamma_a(), na, d, "Gamma_a");
   matrix(m.Gamma_b(), nb, d, "Gamma_b");
@@ -120,18 +125,13 @@ void use(const transport::TeamDescription& t, const msg::UpdateMessage& m) {
   matrix(m.PhiT_HT_Sinv_b(), nb, d, "PhiT_HT_Sinv_b");
 }
 void use(const transport::TeamDescription& t, const msg::UpdateMessageAlt& m) {
-  const long d = static_cast<long>(m.r_bar().size());
-  if (d > 3) bug("r_bar longer than 3");
-  finite(m.r_bar(), "r_bar");
+  const long d = r_bar(m.r_bar());
   if (m.gamma_ids().size() != m.Gamma().size()) bug("gamma_ids and Gamma differ");
   for (std::size_t i = 0; i < m.Gamma().size(); ++i) matrix(m.Gamma()[i], t.state_dim(m.gamma_ids()[i]), d, "Gamma");
 }
 void use(const transport::TeamDescription& t, const msg::CiMessage& m) {
   if (!(m.omega() >= 0 && m.omega() <= 1)) bug("omega outside [0, 1]");
-  const long n = m.x().empty() ? 0 : t.state_dim(m.target());
-  if (static_cast<long>(m.x().size()) != n) bug("CI x of the wrong size");
-  finite(m.x(), "x");
-  matrix(m.P(), n, n, "CI P");
+  state(m.x(), m.P(), m.x().empty() ? 0 : t.state_dim(m.target()), "CI", "CI P");
 }
 void use(const transport::TeamDescription&, const msg::CloneWindow& m) {
   finite(m.imu_state(), "imu_state");
