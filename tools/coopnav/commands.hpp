@@ -15,19 +15,20 @@ void add_mc_command(CLI::App& app);
 /// `coopnav eval RUN_DIR`: metrics and plots recomputed from result files.
 void add_eval_command(CLI::App& app);
 
-/// VIO scenarios (`type: vio`): `coopnav mc` and `coopnav run` dispatch here (vio.cpp).
-struct VioMcOptions {
+/// Options of `coopnav mc` (mc.cpp), planar and VIO scenarios alike.
+struct McOptions {
   std::string scenario;
-  int runs = 1;
+  int runs = 0;
   std::string algorithms;
   std::string out;
   int jobs = 0;
   std::uint64_t seed_offset = 0;
   bool plots = true;
-  int save_run = -1;
-  std::vector<int> robots;  ///< keep only these robots (empty: all); the map is then made by these robots only
+  int save_run = -1;        ///< run index (0-based) whose result files are written as run directories
+  std::vector<int> robots;  ///< VIO scenarios: keep only these robots (empty: all); the map is then made by these only
 };
-void run_vio_mc(const VioMcOptions& options);
+/// VIO scenarios (`type: vio`): `coopnav mc` and `coopnav run` dispatch here (vio.cpp).
+void run_vio_mc(const McOptions& options);
 struct VioRunOptions {
   std::string scenario;
   std::string algorithms;

@@ -43,18 +43,6 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 constexpr double kRad2Deg = 180.0 / 3.14159265358979323846;
 
-struct McOptions {
-  std::string scenario;
-  int runs = 0;
-  std::string algorithms;
-  std::string out;
-  int jobs = 0;
-  std::uint64_t seed_offset = 0;
-  bool plots = true;
-  int save_run = -1;  ///< run index (0-based) whose result files are written as run directories
-  std::vector<int> robots;  ///< VIO scenarios: keep only these robots
-};
-
 // ---- one run, reduced to what the statistics need --------------------------------------------------------------
 
 struct RobotRun {
@@ -293,8 +281,7 @@ void print_mc_table(const nlohmann::json& summary) {
 
 void run_mc(const McOptions& o) {
   if (io::is_vio_scenario(o.scenario)) {
-    run_vio_mc(VioMcOptions{o.scenario, o.runs, o.algorithms, o.out, o.jobs, o.seed_offset, o.plots, o.save_run,
-                            o.robots});
+    run_vio_mc(o);
     return;
   }
   const auto algorithms = parse_algorithms(o.algorithms);

@@ -119,7 +119,7 @@ nlohmann::json summary_head(const io::VioScenario& s, const char* tool) {
 
 }  // namespace
 
-void run_vio_mc(const VioMcOptions& o) {
+void run_vio_mc(const McOptions& o) {
   check_algorithms(o.algorithms);
   if (o.runs < 1) throw std::invalid_argument("--runs must be >= 1");
   if (o.save_run >= o.runs) throw std::invalid_argument("--save-run must be < --runs");

@@ -26,6 +26,17 @@ STYLE = {
 }
 
 
+def finish(fig, axes, ncol, title, bottom, top, path):
+    """x labels under the last row, the legend of the first panel under the figure, the title, then save."""
+    for ax in axes[-1]:
+        ax.set_xlabel("t [s]")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=ncol, fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout(rect=(0, bottom, 1, top))
+    save(fig, path)
+
+
 def fig3(d, summary, series, robots, first_run=True):
     cl = "centralized" if "centralized" in series else ("imdcl" if "imdcl" in series else None)
     algs = [a for a in ("dead_reckoning", "naive", cl) if a and a in series]
@@ -52,15 +63,10 @@ def fig3(d, summary, series, robots, first_run=True):
             schedule_marks(ax, summary["scenario"].get("schedule"), duration)
             if row == 0:
                 ax.set_title("all" if col == 0 else "without dead reckoning", fontsize=9)
-    for ax in axes[-1]:
-        ax.set_xlabel("t [s]")
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=8)
     what = "one realization (run 0)" if first_run else f"mean over {summary['runs']} runs, 3\u03c3 of mean P"
-    fig.suptitle(f"Like Kia et al. 2016 Fig. 3 \u2014 x error (solid) and \u00b13\u03c3 (dashed), {what}\n"
-                 f"scenario {summary['scenario']['name']}")
-    fig.tight_layout(rect=(0, 0.07, 1, 0.95))
-    save(fig, os.path.join(d, "fig3_x_error.png" if first_run else "fig3_x_error_mc.png"))
+    finish(fig, axes, 3, f"Like Kia et al. 2016 Fig. 3 \u2014 x error (solid) and \u00b13\u03c3 (dashed), {what}\n"
+           f"scenario {summary['scenario']['name']}", 0.07, 0.95,
+           os.path.join(d, "fig3_x_error.png" if first_run else "fig3_x_error_mc.png"))
 
 
 def fig7(d, summary, series, robots):
@@ -80,13 +86,8 @@ def fig7(d, summary, series, robots):
         ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
         schedule_marks(ax, summary["scenario"].get("schedule"), summary["scenario"]["duration"])
-    axes[-1][0].set_xlabel("t [s]")
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=8)
-    fig.suptitle(f"Like Kia et al. 2016 Fig. 7 \u2014 position RMSE over {summary['runs']} Monte Carlo runs\n"
-                 f"scenario {summary['scenario']['name']}")
-    fig.tight_layout(rect=(0, 0.04, 1, 0.94))
-    save(fig, os.path.join(d, "fig7_position_rmse.png"))
+    finish(fig, axes, 3, f"Like Kia et al. 2016 Fig. 7 \u2014 position RMSE over {summary['runs']} Monte Carlo runs\n"
+           f"scenario {summary['scenario']['name']}", 0.04, 0.94, os.path.join(d, "fig7_position_rmse.png"))
 
 
 def anees(d, summary, series, robots):
@@ -108,13 +109,9 @@ def anees(d, summary, series, robots):
         ax.set_ylabel(f"robot {rid}: ANEES (dof 3)")
         ax.grid(alpha=0.3, which="both")
         schedule_marks(ax, summary["scenario"].get("schedule"), summary["scenario"]["duration"])
-    axes[-1][0].set_xlabel("t [s]")
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8)
-    fig.suptitle(f"ANEES over {summary['runs']} runs with two-sided 95 % \u03c7\u00b2 bounds "
-                 f"(consistency of the Kia et al. Fig. 3/7 algorithms)\nscenario {summary['scenario']['name']}")
-    fig.tight_layout(rect=(0, 0.06, 1, 0.94))
-    save(fig, os.path.join(d, "anees.png"))
+    finish(fig, axes, 4, f"ANEES over {summary['runs']} runs with two-sided 95 % \u03c7\u00b2 bounds "
+           f"(consistency of the Kia et al. Fig. 3/7 algorithms)\nscenario {summary['scenario']['name']}", 0.06, 0.94,
+           os.path.join(d, "anees.png"))
 
 
 def plot_all(d, summary):
