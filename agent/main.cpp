@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   int id = 0;
   process::SourceOptions source_options;
   double pace = 0.0, stall_timeout = 60.0, startup_timeout = 30.0, finish_timeout = 10.0, join_timeout = 30.0;
+  double repair_after = -1.0;  // auto: 0.2 s under best effort, 1 s under a reliable profile
   bool resume = false;
   process::DdsCliOptions dds;
   process::add_source_options(app, source_options);
@@ -58,6 +59,10 @@ int main(int argc, char** argv) {
   app.add_flag("--resume", resume,
                "restart after a crash: continue from the last line of RUN/agent_<id>/state.csv and ask the team "
                "to admit this robot again (RELIABILITY.md)");
+  app.add_option("--repair-after", repair_after,
+                 "when a step has received nothing for this many seconds, ask the peers again for what it misses "
+                 "(best-effort QoS loses samples; RELIABILITY.md); 0: never; default 0.2 under a best-effort "
+                 "profile, 1 under a reliable one (which repairs losses itself)");
   app.add_option("--join-timeout", join_timeout,
                  "a robot cut off from the team (or restarted) that is not admitted within this many seconds goes on "
                  "alone by dead reckoning");
@@ -109,6 +114,7 @@ int main(int argc, char** argv) {
     const bool has_truth = truth_it != input.truth.end() && !truth_it->second.empty();
 
     transport::DdsBus bus(process::dds_config(dds, id, process::agent_participant_name(id)));
+    if (repair_after < 0) repair_after = bus.reliable() ? 1.0 : 0.2;
     transport::MessageValidator validator(input.description);
     validator.set_current_step(0);  // from the start, a message far from our step is refused
     auto node = protocol::make_agent_node(algorithm, team, self, resumed ? resumed->step : 0,
@@ -199,11 +205,17 @@ int main(int argc, char** argv) {
       if (step.odometry.empty()) throw std::runtime_error("no odometry at step " + std::to_string(step.step));
       node->start_step(step.odometry.front(), step.measurements);
       auto progress = Clock::now();
+      auto last_repair = progress;
       const auto step_start = Clock::now();
+      const auto repair_period = std::chrono::duration<double>(repair_after);
       while (!node->step_done()) {
         if (g_stop) throw std::runtime_error("interrupted");
         if (bus.poll(std::chrono::milliseconds(5)) > 0) progress = Clock::now();
         check_peers();
+        if (repair_after > 0 && Clock::now() - std::max(progress, last_repair) > repair_period) {
+          node->request_repair();
+          last_repair = Clock::now();
+        }
         if (node->joining() && Clock::now() - step_start > std::chrono::duration<double>(join_timeout)) {
           node->give_up_joining();
         }
@@ -244,6 +256,8 @@ int main(int argc, char** argv) {
     t["incarnation"] = team.incarnation;
     t["resumed_from_step"] = resumed ? resumed->step : -1;
     t["peer_restarts_seen"] = validator.new_incarnations();
+    t["sequence_gaps"] = validator.sequence_gaps();
+    t["repair"] = {{"requested", node->repair_stats().requested}, {"answered", node->repair_stats().answered}};
     nlohmann::json membership = nlohmann::json::array();
     for (const auto& e : node->membership()) membership.push_back({{"step", e.step}, {"robot", e.robot}, {"event", e.event}});
     t["membership"] = membership;

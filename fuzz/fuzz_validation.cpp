@@ -141,6 +141,14 @@ void use(const transport::TeamDescription&, const msg::NavigationBroadcast& m) {
   finite(m.zeta(), "zeta");
   matrix(m.P(), m.P().rows(), m.P().rows(), "broadcast P");
 }
+void use(const transport::TeamDescription& t, const msg::Heartbeat& m) {
+  for (auto r : m.removed()) {
+    if (!t.is_robot(r) || r == m.sender()) bug("Heartbeat removes an unknown robot or its sender");
+  }
+}
+void use(const transport::TeamDescription& t, const msg::RepairRequest& m) {
+  if (!t.is_robot(m.robot()) || m.step() < 0) bug("RepairRequest for an unknown robot or a negative step");
+}
 template <class T>
 void use(const transport::TeamDescription&, const T&) {}
 
@@ -171,7 +179,8 @@ const Check kChecks[] = {
     check_one<msg::CiMessage>,        check_one<msg::Heartbeat>,        check_one<msg::FeatureFrame>,
     check_one<msg::FeatureRequest>,   check_one<msg::CloneWindow>,      check_one<msg::CecVioState>,
     check_one<msg::CecVioCorrection>, check_one<msg::FeatureConstraint>, check_one<msg::NavigationBroadcast>,
-    check_one<msg::InformationSet>,   check_one<msg::GraphUpdate>,
+    check_one<msg::InformationSet>,   check_one<msg::GraphUpdate>,      check_one<msg::TeamSnapshot>,
+    check_one<msg::RepairRequest>,
 };
 constexpr std::size_t kTypes = sizeof(kChecks) / sizeof(kChecks[0]);
 

@@ -174,6 +174,70 @@ TEST(MultiProcessFaults, ReliableQosUnder30PercentLossEqualsLossFree) {
   }
 }
 
+TEST(MultiProcessFaults, BestEffortQosUnder30PercentLossIsRepairedAndExact) {
+  // Best effort: DDS repairs nothing. The test transport drops 30 % of every agent's outgoing RTPS messages;
+  // the agents see the gaps in the senders' sequence numbers, ask again for what their step misses
+  // (RepairRequest after 20 ms without progress) and get it from the sender's cache. Every estimate equals
+  // the loss-free in-process run; nothing is skipped or approximated.
+  for (const char* algorithm : {"imdcl", "imdcl_alt"}) {
+    const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) / (std::string("mp_be_loss_") + algorithm);
+    std::filesystem::remove_all(out);
+    auto spec = test::team_spec("random_8robots.yaml", algorithm, "best_effort_udp", out, test::private_domain(32));
+    // The first 6 s of random_8robots (60 steps), robot 8 leaving at 3 s: the whole run completes.
+    std::filesystem::create_directories(out);
+    {
+      std::ifstream in(test::scenario_path("random_8robots.yaml"));
+      std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      for (auto [from, to] : {std::pair<std::string, std::string>{"duration: 60", "duration: 6"},
+                              {"leave_at: 30", "leave_at: 3"}}) {
+        const auto at = text.find(from);
+        ASSERT_NE(at, std::string::npos) << from;
+        text.replace(at, from.size(), to);
+      }
+      std::ofstream(out / "scenario.yaml") << text;
+    }
+    spec.scenario = (out / "scenario.yaml").string();
+    spec.extra_agent_args = {"--dds-loss", "30", "--repair-after", "0.02"};
+    spec.timeout = std::chrono::seconds(90);
+    const sim::Simulator sim(io::load_scenario(spec.scenario));
+    const auto result = process::launch_team(spec, sim.num_steps());
+    const auto reference = protocol::run_team_in_process(sim, protocol::algorithm_from_string(algorithm), 0,
+                                                         protocol::team_config(sim));
+    double worst = 0;
+    std::size_t fewest = 1u << 30;  // over robots 1-7 (8 leaves early)
+    long gaps = 0, requested = 0, answered = 0;
+    for (const auto& [id, track] : reference.robots) {
+      const auto dir = out / ("agent_" + std::to_string(id));
+      const auto rows = test::read_state(dir / "state.csv", 3);
+      if (id != 8) fewest = std::min(fewest, rows.size());
+      EXPECT_EQ(rows.size(), track.estimates.size()) << "robot " << id;
+      ASSERT_LE(rows.size(), track.estimates.size());
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        ASSERT_EQ(rows[k].step, track.estimates[k].step);
+        worst = std::max({worst, test::rel(rows[k].x, track.estimates[k].x), test::rel(rows[k].P, track.estimates[k].P)});
+      }
+      if (std::filesystem::exists(dir / "traffic.json")) {
+        std::ifstream in(dir / "traffic.json");
+        const auto t = nlohmann::json::parse(in);
+        gaps += t.at("sequence_gaps").get<long>();
+        requested += t.at("repair").at("requested").get<long>();
+        answered += t.at("repair").at("answered").get<long>();
+      }
+    }
+    ASSERT_TRUE(result.ok()) << test::failure_report(result, out);
+    EXPECT_EQ(fewest, reference.robots.at(1).estimates.size()) << "robot 1 did not finish";
+    EXPECT_LE(worst, 1e-9);
+    EXPECT_GT(gaps, 100) << "the receivers did not see the loss";
+    EXPECT_GT(requested, 0);
+    EXPECT_GT(answered, 0);
+    std::printf("[figure] %s, best_effort_udp, 30 %% RTPS loss: every agent completed all %zu steps in %.1f s, all "
+                "equal to the loss-free run (max rel dev %.1e); sequence gaps seen %ld, repair requests %ld, answers "
+                "%ld (agents that finished)%s\n",
+                algorithm, fewest - 1, result.wall_s, worst, gaps, requested, answered,
+                result.timed_out ? " (stopped by the test's time limit)" : "");
+  }
+}
+
 TEST(MultiProcessFaults, FusionCenterCrashAgentsGoOnByDeadReckoning) {
   const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) / "mp_center_kill";
   std::filesystem::remove_all(out);

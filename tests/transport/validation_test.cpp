@@ -252,3 +252,57 @@ TEST(Validation, RejoinHeartbeatAndTeamSnapshot) {
   ASSERT_TRUE(v.check(bad));
   EXPECT_EQ(v.check(bad)->category, "bad_value");
 }
+
+TEST(Validation, HeartbeatRemovalsAndRepairRequests) {
+  transport::MessageValidator v(team3());
+  msg::Heartbeat h;
+  h.sender(1);
+  h.seq(1);
+  h.step(4);
+  h.role(msg::AGENT);
+  h.removed({3});
+  EXPECT_FALSE(v.check(h));
+  const std::vector<std::pair<std::vector<uint32_t>, std::string>> bad = {
+      {{9}, "unknown_robot"},    // not in the team
+      {{1}, "bad_value"},        // the sender drops itself
+      {{2, 3, 2}, "wrong_size"},  // as long as the team: a leader drops at most all the others
+  };
+  std::uint64_t seq = 2;
+  for (const auto& [removed, category] : bad) {
+    h.seq(seq++);
+    h.removed(removed);
+    const auto r = v.check(h);
+    ASSERT_TRUE(r) << category;
+    EXPECT_EQ(r->category, category);
+  }
+  h.seq(seq++);
+  h.removed({2});
+  h.role(msg::FUSION_CENTER);
+  ASSERT_TRUE(v.check(h));
+  EXPECT_EQ(v.check(h)->category, "bad_value");
+
+  msg::RepairRequest q;
+  q.sender(2);
+  q.seq(1);
+  q.step(4);
+  q.robot(1);
+  EXPECT_FALSE(v.check(q));
+  q.seq(2);
+  q.robot(7);
+  ASSERT_TRUE(v.check(q));
+  EXPECT_EQ(v.check(q)->category, "unknown_robot");
+  q.seq(3);
+  q.robot(1);
+  q.step(-1);
+  ASSERT_TRUE(v.check(q));
+  EXPECT_EQ(v.check(q)->category, "bad_value");
+}
+
+TEST(Validation, SequenceGapsCountMissedSamples) {
+  transport::MessageValidator v(team3());
+  for (std::uint64_t s : {1, 2, 5, 6, 10}) EXPECT_FALSE(v.check(good_update(s)));
+  EXPECT_EQ(v.sequence_gaps(), 2u + 3u);
+  // A restart (new incarnation) starts again at 1: no gap.
+  EXPECT_FALSE(v.check(good_update((std::uint64_t{7} << 32) | 1)));
+  EXPECT_EQ(v.sequence_gaps(), 5u);
+}

@@ -176,6 +176,8 @@ public:
     validator.subscribe<msg::LandmarkRequest>(bus, [this](const msg::LandmarkRequest& r) { on_request(r); });
     validator.subscribe<msg::LandmarkMessage>(bus, [this](const msg::LandmarkMessage& l) { on_landmark(l); });
     validator.subscribe<SlotMessage>(bus, [this](const SlotMessage& s) { on_slot(s); });
+    validator.subscribe<msg::RepairRequest>(bus, [this](const msg::RepairRequest& r) { on_repair(r); });
+    out_.prepare<msg::RepairRequest>();
     out_.prepare<msg::Heartbeat>();
     out_.prepare<msg::LandmarkRequest>();
     out_.prepare<msg::LandmarkMessage>();
@@ -217,11 +219,12 @@ public:
     next_order_ = 0;
     slots_known_ = false;
     waiting_request_ = 0;
+    prune_caches();
     msg::Heartbeat h;
     h.role(msg::AGENT);
     h.updates(static_cast<uint32_t>(own_.size()));
-    // The leader (lowest live id) admits one waiting robot per step, from the next step on.
-    if (!live_.empty() && *live_.begin() == id_ && !snapshot_for_) {
+    // The leader admits one waiting robot per step, from the next step on.
+    if (leads() && !snapshot_for_) {
       for (const auto& [robot, asked_at] : join_requests_) {
         if (live_.count(robot) || asked_at > step_) continue;
         h.admit(static_cast<uint32_t>(robot));
@@ -232,7 +235,7 @@ public:
         break;
       }
     }
-    out_.publish(h, step_, t_);
+    publish_heartbeat(h);
     advance();
   }
 
@@ -240,7 +243,9 @@ public:
 
   void rejoin() override {
     spdlog::warn("agent {}: restarted at step {}: dead reckoning until the team admits it", id_, step_);
-    become_joiner();
+    // Already a joiner when the team's Heartbeats (the leader dropped this robot) arrived first: keep an
+    // admission that may be on its way.
+    if (!joining_) become_joiner();
   }
 
   void give_up_joining() override {
@@ -253,6 +258,23 @@ public:
 
   void idle() override {
     if (joining() && !admitted_from_) publish_join_request();
+    if (left_) {  // best effort may have lost it: the peers wait for it before they finish
+      for (const auto& [k, h] : sent_heartbeats_) {
+        if (h.done()) resend(h, k);
+      }
+      return;
+    }
+    // Leader: a removal put off to the next step (this step could finish without the robot) that is still
+    // not done two calls later: the step is stuck on it after all (e.g. a landmark-message it owed), so now.
+    if (!joining_ && leads() && !removals_announced()) {
+      if (idle_step_ != step_) {
+        idle_step_ = step_;
+        idle_in_step_ = 0;
+      } else if (++idle_in_step_ >= 2) {
+        spdlog::warn("agent {}: step {} does not finish; drops its lost peers now", id_, step_);
+        announce_removals();
+      }
+    }
     if (last_snapshot_) {
       const int r = static_cast<int>(last_snapshot_->admitted());
       const long first = static_cast<long>(last_snapshot_->step()) + 1;
@@ -279,6 +301,9 @@ public:
     h.role(msg::AGENT);
     h.done(true);
     out_.publish(h, step, t);
+    h.step(step);
+    h.stamp(t);
+    sent_heartbeats_[step] = h;  // peers that missed it ask again
     left_ = true;
   }
 
@@ -299,27 +324,22 @@ public:
   long gate_rejections() const override { return estimator_.gate_rejections(); }
 
   void peer_lost(int id) override {
-    if (!live_.count(id) || id == id_) return;
-    spdlog::warn("agent {}: lost peer {} at step {}; the team goes on without it", id_, id, step_);
-    lost_.insert(id);
-    membership_.push_back({step_, id, "lost"});
-    join_requests_.erase(id);
-    if (!slots_known_) {
-      live_.erase(id);
-      Traits::remove(estimator_, id);
-      compute_slots();
-    } else {
-      // Slots of the lost master that never arrived are skipped; so is my slot that needed it.
-      for (long o = next_order_; o < total_slots_; ++o) {
-        if (slot_master(o) == id && !slots_.count({step_, o})) slots_[{step_, o}] = Traits::skip(id);
-      }
-      live_.erase(id);
-      pending_removal_.insert(id);
-    }
-    if (!joining_ && minority()) {
+    if (!live_.count(id) || id == id_ || suspects_.count(id)) return;
+    suspects_.insert(id);
+    if (joining_) return;
+    if (minority()) {
       spdlog::warn("agent {}: cut off from the majority of the team at step {}; waiting to be admitted again", id_, step_);
       become_joiner();
       return;
+    }
+    if (leads()) {
+      spdlog::warn("agent {}: lost peer {} at step {}; as the team's leader it drops it for everyone", id_, id, step_);
+      // Now, unless the step can finish without it: then from the next step (its regular Heartbeat), which
+      // leaves no agent applying a slot of this step that another one skips.
+      if (!slots_known_ || !suspect_slots_in()) announce_removals();
+    } else {
+      spdlog::warn("agent {}: lost peer {} at step {} (liveliness); waiting for the team's leader to confirm", id_, id,
+                   step_);
     }
     advance();
   }
@@ -336,6 +356,10 @@ public:
     } else {
       os << "applied " << next_order_ << " of " << total_slots_ << " updates";
       if (waiting_request_) os << ", waiting for a landmark-message";
+    }
+    if (!suspects_.empty()) {
+      os << "; suspected lost:";
+      for (int m : suspects_) os << " " << m;
     }
     return os.str();
   }
@@ -382,12 +406,62 @@ private:
     } else {
       announced_[h.step()][from] = static_cast<long>(h.updates());
     }
+    if (joining_) return;
+    if (suspects_.count(from) && live_.count(from) && static_cast<long>(h.step()) >= step_) {
+      suspects_.erase(from);  // a sign of life: the liveliness loss was false (the monitor may report it again)
+      readmitted_.push_back(from);
+      spdlog::info("agent {}: peer {} is alive after all (Heartbeat of step {})", id_, from, h.step());
+    }
+    if (!h.removed().empty() && live_.count(from)) on_removals(from, static_cast<long>(h.step()), h.removed());
     if (!joining_) advance();
+  }
+
+  /// The removals a member announced for step k (its view as the team's leader).
+  void on_removals(int from, long k, const std::vector<uint32_t>& removed) {
+    if (std::find(removed.begin(), removed.end(), static_cast<uint32_t>(id_)) != removed.end()) {
+      if (k >= member_from_ && !joining_) {
+        spdlog::warn("agent {}: robot {} dropped it from the team at step {}", id_, from, k);
+        become_joiner();
+      }
+      return;
+    }
+    // A late one (for a step this node has finished) counts for the current step.
+    auto& mine = removals_[std::max(k, step_)][from];
+    for (uint32_t r : removed) mine.insert(static_cast<int>(r));
+    if (slots_known_ && k <= step_) {
+      // Too late to leave the step's slots out: they are skipped, as for a robot lost in the middle of a step.
+      for (uint32_t r : removed) drop_mid_step(static_cast<int>(r));
+    }
+  }
+
+  void drop_mid_step(int id) {
+    if (!live_.count(id) || id == id_) return;
+    for (long o = next_order_; o < total_slots_; ++o) {
+      if (slot_master(o) == id && !slots_.count({step_, o})) slots_[{step_, o}] = Traits::skip(id);
+    }
+    mark_lost(id);
+    pending_removal_.insert(id);
+  }
+
+  void mark_lost(int id) {
+    live_.erase(id);
+    suspects_.erase(id);
+    lost_.insert(id);
+    join_requests_.erase(id);
+    membership_.push_back({step_, id, "lost"});
+    spdlog::warn("agent {}: robot {} is out of the team from step {}", id_, id, step_);
   }
 
   void on_request(const msg::LandmarkRequest& r) {
     if (static_cast<int>(r.landmark_robot()) != id_) return;
-    requests_[{r.step(), static_cast<long>(r.order())}] = r;
+    const std::pair<long, long> key{static_cast<long>(r.step()), static_cast<long>(r.order())};
+    // Answered already (the answer or this request was lost and the master asks again): the same answer,
+    // since this robot's state has moved on since.
+    if (auto it = sent_landmarks_.find(key); it != sent_landmarks_.end()) {
+      if (it->second.master() == r.sender() && it->second.request_id() == r.request_id()) resend(it->second, key.first);
+      return;
+    }
+    requests_[key] = r;
     advance();
   }
 
@@ -409,8 +483,119 @@ private:
   }
 
   void on_slot(const SlotMessage& s) {
-    slots_[{s.step(), static_cast<long>(s.order())}] = s;
+    const long k = static_cast<long>(s.step()), o = static_cast<long>(s.order());
+    // A copy sent again (repair) of a slot already applied is dropped.
+    if (!joining_ && (k < step_ || (k == step_ && slots_known_ && o < next_order_))) return;
+    slots_.emplace(std::make_pair(k, o), s);
     advance();
+  }
+
+  // --- repair (best-effort QoS) ---
+  void on_repair(const msg::RepairRequest& r) {
+    const long k = static_cast<long>(r.step());
+    const int robot = static_cast<int>(r.robot());
+    // A robot this node dropped at k: its Heartbeat of k says so (the asker may have missed it).
+    if (robot != id_) {
+      auto it = sent_heartbeats_.find(k);
+      if (it != sent_heartbeats_.end() &&
+          std::count(it->second.removed().begin(), it->second.removed().end(), static_cast<uint32_t>(robot))) {
+        resend(it->second, k);
+      }
+      return;
+    }
+    if (r.wants_heartbeat()) {
+      if (auto it = sent_heartbeats_.find(k); it != sent_heartbeats_.end()) resend(it->second, k);
+    } else if (auto it = sent_slots_.find({k, static_cast<long>(r.order())}); it != sent_slots_.end()) {
+      resend(it->second, k);
+    }
+  }
+
+  template <class M>
+  void resend(const M& m, long k) {
+    out_.publish(m, k, m.stamp());
+    ++repairs_answered_;
+  }
+
+  void request_repair() override {
+    if (joining_ || left_) return;
+    auto ask = [&](int robot, bool heartbeat, long order) {
+      msg::RepairRequest q;
+      q.robot(static_cast<uint32_t>(robot));
+      q.wants_heartbeat(heartbeat);
+      q.order(static_cast<uint32_t>(order));
+      out_.publish(q, step_, t_);
+      ++repairs_requested_;
+    };
+    if (!slots_known_) {
+      const auto it = announced_.find(step_);
+      for (int m : live_) {
+        if (m != id_ && (it == announced_.end() || !it->second.count(m))) ask(m, true, 0);
+      }
+    } else if (next_order_ < total_slots_) {
+      const int master = slot_master(next_order_);
+      if (master != id_) {
+        if (!slots_.count({step_, next_order_})) ask(master, false, next_order_);
+      } else if (waiting_request_ != 0) {
+        out_.publish(pending_request_, step_, t_);  // the request or the landmark-message was lost
+        ++repairs_requested_;
+      }
+    }
+  }
+
+  RepairStats repair_stats() const override { return {repairs_requested_, repairs_answered_}; }
+
+  void publish_heartbeat(msg::Heartbeat h) {
+    if (leads()) {
+      h.removed().clear();
+      for (int m : suspects_) {
+        if (live_.count(m)) h.removed().push_back(static_cast<uint32_t>(m));
+      }
+    }
+    h.stamp(t_);
+    sent_heartbeats_[step_] = h;
+    out_.publish(h, step_, t_);
+  }
+
+  /// Leader: drops the suspected robots now, with its Heartbeat of this step sent again.
+  void announce_removals() {
+    auto it = sent_heartbeats_.find(step_);
+    if (it == sent_heartbeats_.end()) return;  // not started the step yet: its Heartbeat will carry them
+    publish_heartbeat(it->second);
+  }
+
+  /// Every slot of this step mastered by a suspected robot is in: the step can finish without acting now.
+  bool suspect_slots_in() const {
+    for (long o = next_order_; o < total_slots_; ++o) {
+      if (suspects_.count(slot_master(o)) && !slots_.count({step_, o})) return false;
+    }
+    return true;
+  }
+
+  /// Every suspected member is in this step's Heartbeat's removal list.
+  bool removals_announced() const {
+    const auto it = sent_heartbeats_.find(step_);
+    for (int m : suspects_) {
+      if (!live_.count(m)) continue;
+      if (it == sent_heartbeats_.end()) return false;
+      const auto& r = it->second.removed();
+      if (std::find(r.begin(), r.end(), static_cast<uint32_t>(m)) == r.end()) return false;
+    }
+    return true;
+  }
+
+  /// The team's leader in this node's view: the lowest live robot not suspected.
+  bool leads() const {
+    for (int m : live_) {
+      if (!suspects_.count(m)) return m == id_;
+    }
+    return false;
+  }
+
+  void prune_caches() {
+    const long keep = step_ - 2;  // no member is more than one step behind this one
+    sent_heartbeats_.erase(sent_heartbeats_.begin(), sent_heartbeats_.lower_bound(keep));
+    sent_slots_.erase(sent_slots_.begin(), sent_slots_.lower_bound({keep, 0}));
+    sent_landmarks_.erase(sent_landmarks_.begin(), sent_landmarks_.lower_bound({keep, 0}));
   }
 
   // --- the state machine ---
@@ -422,6 +607,19 @@ private:
         if (live_.erase(m)) Traits::remove(estimator_, m);
       }
       it = leaving_.erase(it);
+    }
+    // Agreed removals: the step's (and late ones') removal lists, by ascending sender; a sender dropped by a
+    // lower one does not count. Every agent sees the same lists, so every agent gets the same members.
+    for (auto it = removals_.begin(); it != removals_.end() && it->first <= step_;) {
+      for (const auto& [sender, removed] : it->second) {
+        if (!live_.count(sender)) continue;
+        for (int r : removed) {
+          if (r == id_ || !live_.count(r)) continue;
+          mark_lost(r);
+          Traits::remove(estimator_, r);
+        }
+      }
+      it = removals_.erase(it);
     }
     const auto& announced = announced_[step_];
     // Called on every Heartbeat: a count first, so that a team of N does not pay N lookups per
@@ -458,6 +656,9 @@ private:
       if (auto it = requests_.find(key); it != requests_.end()) {
         auto lm = estimator_.landmark_message(static_cast<int>(it->second.sender()), it->second.request_id());
         out_.publish(lm, step_, t_);
+        lm.step(step_);
+        lm.stamp(t_);
+        sent_landmarks_[key] = lm;
         requests_.erase(it);
       }
       // a's side: my slot.
@@ -518,8 +719,11 @@ private:
   /// cut off, and asks the others to admit it again rather than going on as a team of its own.
   bool minority() const {
     const std::size_t n = team_.members.size();
-    if (2 * live_.size() < n) return true;
-    return 2 * live_.size() == n && !live_.count(team_.members.front().id);
+    std::size_t alive = 0;
+    for (int m : live_) alive += suspects_.count(m) ? 0 : 1;
+    if (2 * alive < n) return true;
+    const int first = team_.members.front().id;
+    return 2 * alive == n && (!live_.count(first) || suspects_.count(first));
   }
 
   void become_joiner() {
@@ -532,6 +736,8 @@ private:
     slots_.clear();
     requests_.clear();
     join_requests_.clear();
+    suspects_.clear();
+    removals_.clear();
     validator_.clear_current_step();  // the team may be far ahead
     publish_join_request();
   }
@@ -564,6 +770,7 @@ private:
     leaving_.erase(leaving_.begin(), leaving_.lower_bound(*admitted_from_));
     for (auto it = slots_.begin(); it != slots_.end();) it = it->first.first < *admitted_from_ ? slots_.erase(it) : std::next(it);
     for (auto it = requests_.begin(); it != requests_.end();) it = it->first.first < *admitted_from_ ? requests_.erase(it) : std::next(it);
+    member_from_ = *admitted_from_;
     admitted_from_.reset();
     snapshot_.reset();
     slots_known_ = true;
@@ -584,6 +791,7 @@ private:
         }
         live_.insert(r);
         lost_.erase(r);
+        suspects_.erase(r);
         join_requests_.erase(r);
         member_since_[r] = step_;
         readmitted_.push_back(r);
@@ -612,6 +820,7 @@ private:
         r.request_id(waiting_request_);
         r.order(static_cast<uint32_t>(order));
         out_.publish(r, step_, t_);
+        pending_request_ = r;
       }
       return;  // wait for the landmark-message
     }
@@ -632,6 +841,9 @@ private:
     s.order(static_cast<uint32_t>(order));
     if (trace_.published) trace_.published(step_, order);
     out_.publish(s, step_, t_);
+    s.step(step_);
+    s.stamp(t_);
+    sent_slots_[{step_, order}] = s;
   }
 
   int id_;
@@ -672,6 +884,19 @@ private:
   std::optional<msg::TeamSnapshot> last_snapshot_;  // leader: repeated until the admitted robot announces
   std::vector<int> readmitted_;
   std::vector<MembershipEvent> membership_;
+  // Membership agreement: robots whose liveliness this node lost but the team has not dropped yet; the
+  // removal lists of every member's Heartbeats by step; the step this node is a member from.
+  std::set<int> suspects_;
+  std::map<long, std::map<int, std::set<int>>> removals_;  // step -> sender -> removed
+  long member_from_ = 0;
+  // Repair: what this node sent recently, to send it again when asked.
+  std::map<long, msg::Heartbeat> sent_heartbeats_;
+  std::map<std::pair<long, long>, SlotMessage> sent_slots_;
+  std::map<std::pair<long, long>, msg::LandmarkMessage> sent_landmarks_;
+  msg::LandmarkRequest pending_request_;
+  long repairs_requested_ = 0, repairs_answered_ = 0;
+  int idle_in_step_ = 0;
+  long idle_step_ = -1;
 };
 
 // ---------------------------------------------------------------------------------------------------

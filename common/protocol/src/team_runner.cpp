@@ -125,7 +125,7 @@ TeamRunResult run_team_in_process(const sim::Simulator& sim, Algorithm algorithm
   return run_team_in_process(input, algorithm);
 }
 
-TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm) {
+TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, const InProcessFaults& faults) {
   if (algorithm == Algorithm::Naive) return run_naive(input);
 
   TeamRunResult result;
@@ -133,6 +133,7 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm) {
   const auto& desc = input.description;
   const auto& team = input.team;
   transport::InProcessNetwork network;
+  if (faults.drop) network.set_drop_filter(faults.drop);
 
   struct Member {
     std::unique_ptr<transport::InProcessBus> bus;
@@ -140,10 +141,11 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm) {
     std::unique_ptr<AgentNode> node;
   };
   std::map<int, Member> members;
+  std::vector<Member> departed;
   const auto& inits = input.robots;
   for (const auto& init : inits) {
     Member m;
-    m.bus = network.join();
+    m.bus = network.join(init.id);
     m.validator = std::make_unique<transport::MessageValidator>(desc);
     m.node = make_agent_node(algorithm, team, init, 0, 0.0, *m.bus, *m.validator);
     result.robots[init.id] = {init.id, {{0, 0.0, init.x0, init.P0}}};
@@ -163,6 +165,11 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm) {
     result.received[id] = m.bus->statistics().total_received();
     result.gate_rejections += m.node->gate_rejections();
     result.rejected_messages += m.validator->rejected_total();
+    result.sequence_gaps += m.validator->sequence_gaps();
+    const auto r = m.node->repair_stats();
+    result.repairs_requested += r.requested;
+    result.repairs_answered += r.answered;
+    result.membership[id] = m.node->membership();
   };
 
   for (const auto& step : input.steps) {
@@ -171,6 +178,7 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm) {
       if (!input.in_team(it->first, step.step)) {
         it->second.node->leave(step.step, step.t);
         retire(it->first, it->second);
+        departed.push_back(std::move(it->second));  // still answers repair requests, as a process that stays
         it = members.erase(it);
       } else {
         ++it;
@@ -188,9 +196,25 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm) {
       }
       m.node->start_step(*u, std::move(own));
     }
+    for (auto [it, end] = faults.false_losses.equal_range(step.step); it != end; ++it) {
+      members.at(it->second.first).node->peer_lost(it->second.second);
+    }
     network.run_until_idle();
+    for (int round = 0; round < faults.max_repair_rounds; ++round) {
+      bool all_done = true;
+      for (auto& [id, m] : members) {
+        if (!m.node->step_done() && !m.node->joining()) {
+          all_done = false;
+          m.node->request_repair();
+        }
+      }
+      if (all_done) break;
+      ++result.repair_rounds;
+      network.run_until_idle();
+    }
     for (auto& [id, m] : members) {
-      if (!m.node->step_done()) {
+      // A robot cut off from the team dead-reckons and waits to be admitted again, in step with the team.
+      if (!m.node->step_done() && !m.node->joining()) {
         std::string why;
         for (auto& [_, n] : members) why += "\n  " + n.node->status();
         if (center) why += "\n  " + center->status();
@@ -205,6 +229,7 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm) {
     result.gate_rejections += center->filter().gate_rejections();
     result.rejected_messages += center_validator->rejected_total();
   }
+  result.dropped = network.dropped();
   return result;
 }
 

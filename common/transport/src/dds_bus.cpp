@@ -397,6 +397,7 @@ DdsBus::DdsBus(const DdsConfig& config) : impl_(std::make_unique<Impl>()) {
   if (impl_->subscriber->get_datareader_qos_from_profile(config.profile + "_reader", rq) != ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error(where + ": no data_reader profile '" + config.profile + "_reader'");
   }
+  reliable_ = wq.reliability().kind == dds::RELIABLE_RELIABILITY_QOS;
 }
 
 DdsBus::~DdsBus() = default;

@@ -22,8 +22,8 @@ TrafficCounter BusStatistics::total_received() const {
   return t;
 }
 
-std::unique_ptr<InProcessBus> InProcessNetwork::join() {
-  auto bus = std::make_unique<InProcessBus>(*this);
+std::unique_ptr<InProcessBus> InProcessNetwork::join(int label) {
+  auto bus = std::make_unique<InProcessBus>(*this, label);
   endpoints_.push_back(bus.get());
   return bus;
 }
@@ -55,6 +55,10 @@ void InProcessNetwork::deliver(InProcessBus* from, const TopicInfo& topic, const
   std::shared_ptr<const void> copy;  // one copy shared by all receivers (they get const refs)
   for (InProcessBus* to : endpoints_) {
     if (!to->subscribed(topic.name)) continue;
+    if (drop_ && to != from && drop_(from->label_, to->label_, topic.name)) {
+      ++dropped_;
+      continue;
+    }
     if (!copy) copy = topic.copy(sample);
     to->inbox_.push_back({&topic, copy, bytes});
   }

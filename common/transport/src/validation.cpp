@@ -200,6 +200,7 @@ std::optional<Rejection> MessageValidator::check_erased(
                  last_inc);
   }
   if (it != last_seq_.end()) {
+    if (!new_incarnation) sequence_gaps_ += static_cast<std::size_t>(ctr - last_ctr - 1);
     it->second = seq;
   } else {
     last_seq_.emplace(std::make_pair(std::string(topic), sender), seq);
@@ -390,6 +391,24 @@ std::optional<Rejection> MessageValidator::check_body(const msg::Heartbeat& m) c
     if (m.role() != msg::AGENT) return fail(reject::kBadValue, "admit set by a non-agent");
     COOPNAV_TRY(robot(team_, m.admit(), "admit"));  // admit = sender: a request to be admitted
   }
+  if (!m.removed().empty()) {
+    if (m.role() != msg::AGENT) return fail(reject::kBadValue, "removed set by a non-agent");
+    if (m.removed().size() >= team_.state_dims.size()) {
+      return fail(reject::kWrongSize, "removed lists " + std::to_string(m.removed().size()) + " robots of a team of " +
+                                          std::to_string(team_.state_dims.size()));
+    }
+    for (std::size_t i = 0; i < m.removed().size(); ++i) {
+      COOPNAV_TRY(robot(team_, m.removed()[i], "removed[" + std::to_string(i) + "]"));
+      if (m.removed()[i] == m.sender()) return fail(reject::kBadValue, "removed lists the sender itself");
+    }
+  }
+  return {};
+}
+
+std::optional<Rejection> MessageValidator::check_body(const msg::RepairRequest& m) const {
+  COOPNAV_TRY(robot(team_, m.sender(), "sender"));
+  COOPNAV_TRY(robot(team_, m.robot(), "robot"));
+  if (m.step() < 0) return fail(reject::kBadValue, "repair of step " + std::to_string(m.step()));
   return {};
 }
 

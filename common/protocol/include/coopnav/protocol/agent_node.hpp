@@ -16,10 +16,17 @@
 //      (27)/(33) (CI: b only) and moves to o+1. A gated-out measurement is broadcast as an empty update,
 //      so every agent still counts the slot;
 //   5. the step is done when every slot is applied.
-// Messages per step and agent: 1 Heartbeat (48 bytes of CDR); per relative measurement: 1 request
+// Messages per step and agent: 1 Heartbeat (52 bytes of CDR); per relative measurement: 1 request
 // (40 B), 1 landmark-message, 1 update-message; per absolute measurement: 1 update-message.
 // A member that leaves for good publishes Heartbeat(done) for the first step it does not take part in;
 // every agent then drops it at that step (estimator remove_robot), as the centralized filter does.
+// Membership agreement: a lost liveliness is only a suspicion. The leader (lowest live id whose every lower
+// id is suspected; normally robot 1) lists the robots it drops in its Heartbeat `removed`, either the one
+// of the next step or, if the step cannot finish without them, a Heartbeat of the current step sent again.
+// Every agent applies the removals of a step's Heartbeats (ascending sender; a sender dropped by a lower
+// one does not count) before it computes the step's slots, so a false liveliness loss seen by one agent
+// alone changes nothing, and one seen by the leader drops that robot for everyone (it then rejoins).
+// Best-effort loss: a node without progress asks again (request_repair); the sender answers from its cache.
 #pragma once
 
 #include <Eigen/Dense>
@@ -107,8 +114,18 @@ public:
   /// True when the current step is complete and estimate() is final for it.
   virtual bool step_done() const = 0;
   virtual StepEstimate estimate() const = 0;
-  /// Liveliness lost for a peer: the team goes on without it (from the current step).
+  /// Liveliness lost for a peer. In the interim-master nodes this is a suspicion only: the team's leader
+  /// in this node's view (the lowest live id not suspected) drops it for everyone through its Heartbeat
+  /// (`removed`), so that all agents agree on the members of every step; other nodes wait for that.
   virtual void peer_lost(int id) = 0;
+  /// Best-effort QoS: nothing has arrived for a while; ask again for what this node waits for (a peer's
+  /// Heartbeat, an update slot, the landmark-message of its own slot). Peers answer from their caches.
+  virtual void request_repair() {}
+  struct RepairStats {
+    long requested = 0;  ///< repair requests this node sent (RepairRequest, or a repeated LandmarkRequest)
+    long answered = 0;   ///< messages it sent again for others
+  };
+  virtual RepairStats repair_stats() const { return {}; }
   /// What the node is waiting for (for diagnostics on a timeout).
   virtual std::string status() const = 0;
   /// Measurements rejected by the chi-square gate (as master).

@@ -9,6 +9,7 @@
 
 #include "coopnav/protocol/agent_node.hpp"
 #include "coopnav/sim/simulator.hpp"
+#include "coopnav/transport/inprocess_bus.hpp"
 
 namespace coopnav::protocol {
 
@@ -38,6 +39,17 @@ struct RobotTrack {
   std::vector<StepEstimate> estimates;  ///< steps 0.. while the robot is in the team
 };
 
+/// Faults for runs in this process (tests of the loss repair and of the membership agreement).
+struct InProcessFaults {
+  /// Drops a delivery (sender robot, receiver robot, topic) when true; see InProcessNetwork::set_drop_filter.
+  transport::InProcessNetwork::DropFilter drop;
+  /// step -> (observer, peer): at that step, right after every agent started it, the observer's liveliness
+  /// monitor reports the peer lost although it is not (a false liveliness loss).
+  std::multimap<long, std::pair<int, int>> false_losses;
+  /// While some agent has not finished a step, rounds of request_repair() on every unfinished agent.
+  int max_repair_rounds = 0;
+};
+
 struct TeamRunResult {
   Algorithm algorithm = Algorithm::Imdcl;
   std::map<int, RobotTrack> robots;
@@ -46,6 +58,12 @@ struct TeamRunResult {
   transport::TrafficCounter center_sent;              ///< fusion center (centralized mode)
   long gate_rejections = 0;
   std::size_t rejected_messages = 0;  ///< by the validation layer (0 in a clean run)
+  std::size_t dropped = 0;            ///< deliveries the fault filter dropped
+  long repair_rounds = 0;             ///< rounds of request_repair() the run needed
+  long repairs_requested = 0, repairs_answered = 0;
+  std::size_t sequence_gaps = 0;      ///< samples missed, by the receivers' sequence numbers
+  /// Per agent: its membership events (lost, cut_off, admitted, ...), as AgentNode::membership().
+  std::map<int, std::vector<AgentNode::MembershipEvent>> membership;
 };
 
 /// The team as the protocol sees it: every robot's id and state size, gate and CI options from the
@@ -64,7 +82,7 @@ transport::TeamDescription team_description(const sim::Simulator& sim);
 /// Runs `algorithm` over the whole scenario for Monte Carlo run `run`. Naive CL has no distributed form
 /// and runs as one object (estimation::NaiveCl); every other algorithm runs as nodes on an in-process Bus.
 /// Throws std::runtime_error naming what a node waits for if a step cannot complete (a protocol bug).
-TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm);
+TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, const InProcessFaults& faults = {});
 /// Shorthand: run_team_in_process(simulated_run(sim, run)) with `team` as the team configuration.
 TeamRunResult run_team_in_process(const sim::Simulator& sim, Algorithm algorithm, std::uint64_t run,
                                   const TeamConfig& team);

@@ -84,6 +84,9 @@ public:
   /// it left (removed) or its lease expired (dropped, e.g. after SIGKILL).
   std::map<std::string, bool> participants_by_name() const;
 
+  /// True when the profile's writers are reliable (DDS repairs losses itself); false for best effort.
+  bool reliable() const { return reliable_; }
+
   /// The loss injection starts switched off (so a team forms first); this switches it.
   void enable_injected_loss(bool on);
   /// RTPS messages dropped by the loss injection so far, and messages it let through.
@@ -106,6 +109,7 @@ protected:
 private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  bool reliable_ = true;
 };
 
 }  // namespace coopnav::transport

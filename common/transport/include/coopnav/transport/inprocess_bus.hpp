@@ -6,6 +6,7 @@
 #pragma once
 
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -19,8 +20,15 @@ class InProcessBus;
 
 class InProcessNetwork {
 public:
-  /// A new endpoint on this network. The network must outlive it.
-  std::unique_ptr<InProcessBus> join();
+  /// A new endpoint on this network, named `label` for the drop filter (e.g. a robot id). The network must
+  /// outlive it.
+  std::unique_ptr<InProcessBus> join(int label = -1);
+  /// Fault injection for tests: called once per sample and receiving endpoint other than the sender (an
+  /// endpoint always hears itself, as a DDS participant does); true drops that delivery. Deterministic as
+  /// long as the filter is (e.g. a seeded generator): delivery order depends only on the order of calls.
+  using DropFilter = std::function<bool(int from_label, int to_label, std::string_view topic)>;
+  void set_drop_filter(DropFilter filter) { drop_ = std::move(filter); }
+  std::size_t dropped() const { return dropped_; }
   /// Polls every endpoint, repeatedly, until no inbox holds a sample. Returns samples delivered.
   std::size_t run_until_idle();
   std::size_t endpoint_count() const { return endpoints_.size(); }
@@ -30,11 +38,14 @@ private:
   void leave(InProcessBus* endpoint);
   void deliver(InProcessBus* from, const TopicInfo& topic, const void* sample);
   std::vector<InProcessBus*> endpoints_;
+  DropFilter drop_;
+  std::size_t dropped_ = 0;
 };
 
 class InProcessBus final : public Bus {
 public:
-  explicit InProcessBus(InProcessNetwork& network) : network_(network) {}
+  explicit InProcessBus(InProcessNetwork& network, int label = -1) : network_(network), label_(label) {}
+  int label() const { return label_; }
   ~InProcessBus() override;
   InProcessBus(const InProcessBus&) = delete;
   InProcessBus& operator=(const InProcessBus&) = delete;
@@ -58,6 +69,7 @@ private:
   bool subscribed(std::string_view topic) const;
 
   InProcessNetwork& network_;
+  int label_;
   std::map<std::string, std::vector<RawCallback>, std::less<>> callbacks_;
   std::deque<Pending> inbox_;
   BusStatistics stats_;

@@ -41,6 +41,7 @@ COOPNAV_TOPIC(UpdateMessageAlt)
 COOPNAV_TOPIC(CiMessage)
 COOPNAV_TOPIC(Heartbeat)
 COOPNAV_TOPIC(TeamSnapshot)
+COOPNAV_TOPIC(RepairRequest)
 COOPNAV_TOPIC(FeatureFrame)
 COOPNAV_TOPIC(FeatureRequest)
 COOPNAV_TOPIC(CloneWindow)
@@ -73,6 +74,7 @@ void for_each_message_type(F&& f) {
   f(msg::CiMessage{});
   f(msg::Heartbeat{});
   f(msg::TeamSnapshot{});
+  f(msg::RepairRequest{});
   f(msg::FeatureFrame{});
   f(msg::FeatureRequest{});
   f(msg::CloneWindow{});

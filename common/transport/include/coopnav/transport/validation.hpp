@@ -115,6 +115,10 @@ public:
   std::size_t accepted() const { return accepted_; }
   /// Senders seen to restart (a higher incarnation), counted per topic.
   std::size_t new_incarnations() const { return new_incarnations_; }
+  /// Samples missed, as counted from gaps in each (topic, sender)'s sequence numbers: a sample accepted with
+  /// counter c after c' (same incarnation) adds c - c' - 1. Over a reliable QoS this stays 0 unless the
+  /// sender's own messages were rejected; over best effort it is the loss the receiver saw.
+  std::size_t sequence_gaps() const { return sequence_gaps_; }
   /// The clock for the incarnation check (Unix seconds; default std::time). For tests.
   void set_clock(std::function<long long()> clock) { clock_ = std::move(clock); }
   /// Counts a rejection found by the caller (the same counters and log line).
@@ -135,6 +139,7 @@ public:
   std::optional<Rejection> check_body(const msg::CiMessage& m) const;
   std::optional<Rejection> check_body(const msg::Heartbeat& m) const;
   std::optional<Rejection> check_body(const msg::TeamSnapshot& m) const;
+  std::optional<Rejection> check_body(const msg::RepairRequest& m) const;
   std::optional<Rejection> check_body(const msg::FeatureFrame& m) const;
   std::optional<Rejection> check_body(const msg::FeatureRequest& m) const;
   std::optional<Rejection> check_body(const msg::CloneWindow& m) const;
@@ -167,6 +172,7 @@ private:
   std::map<std::string, std::size_t> rejections_;
   std::size_t accepted_ = 0;
   std::size_t new_incarnations_ = 0;
+  std::size_t sequence_gaps_ = 0;
   std::function<long long()> clock_;
   std::map<std::pair<const void*, std::string>,
            std::shared_ptr<std::vector<std::function<void(const void*)>>>> fanout_;

@@ -1,0 +1,216 @@
+// Faults in the interim-master protocol, in this process (deterministic): best-effort loss repaired by
+// RepairRequest, and the membership agreement under false liveliness losses. Each run is compared with an
+// independent reference: the centralized EKF driven directly (no bus, no protocol), with the membership the
+// team must have agreed on (RELIABILITY.md, "Membership agreement" and "Best-effort QoS").
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "coopnav/estimation/centralized_ekf.hpp"
+#include "coopnav/io/scenario.hpp"
+#include "coopnav/models/measurement_models.hpp"
+#include "coopnav/protocol/team_runner.hpp"
+
+using namespace coopnav;
+
+namespace {
+
+sim::Simulator scenario(const std::string& name) {
+  return sim::Simulator(io::load_scenario(std::string(COOPNAV_SOURCE_DIR) + "/configs/scenarios/" + name));
+}
+
+double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
+}
+
+using Tracks = std::map<int, std::map<long, protocol::StepEstimate>>;  // robot -> step -> estimate
+
+/// Centralized EKF over the run's streams, robot `out` removed at step k_lost (before its updates) and put
+/// back at k_admit with its own estimate of step k_admit - 1 (`own`) and zero cross-covariance; measurements
+/// involving a robot outside the filter are not used, as the team does. out = 0: the plain filter.
+Tracks reference(const protocol::RunInput& in, int out = 0, long k_lost = -1, long k_admit = -1,
+                 const protocol::RobotTrack* own = nullptr) {
+  estimation::CentralizedEkf ekf(in.robots, 0, 0.0, in.team.gate);
+  Tracks t;
+  for (const auto& r : in.robots) t[r.id][0] = {0, 0.0, r.x0, r.P0};
+  for (const auto& st : in.steps) {
+    const long k = st.step;
+    for (int id : ekf.robots()) {
+      if (!in.in_team(id, k)) ekf.remove_robot(id);
+    }
+    if (out && k == k_lost) ekf.remove_robot(out);
+    if (out && k == k_admit) {
+      const auto& e = own->estimates.at(static_cast<std::size_t>(k_admit - 1));
+      EXPECT_EQ(e.step, k_admit - 1);
+      for (const auto& r : in.robots) {
+        if (r.id == out) ekf.add_robot({out, r.motion, e.x, e.P}, e.step, e.t);
+      }
+    }
+    for (const auto& u : st.odometry) {
+      if (ekf.has_robot(u.robot)) ekf.propagate(u);
+    }
+    std::vector<models::MeasurementSample> zs;
+    for (const auto& z : st.measurements) {
+      if (ekf.has_robot(z.observer) && (!models::is_relative(z.kind) || ekf.has_robot(z.target))) zs.push_back(z);
+    }
+    ekf.update(zs);
+    for (int id : ekf.robots()) t[id][k] = {k, st.t, ekf.x(id), ekf.P(id)};
+  }
+  return t;
+}
+
+struct Deviation {
+  double worst = 0;
+  std::size_t rows = 0;
+};
+
+/// Every robot's estimates at steps [from, to) against the reference; robot `skip` not compared.
+Deviation compare(const protocol::TeamRunResult& got, const Tracks& ref, long from, long to, int skip = 0) {
+  Deviation d;
+  for (const auto& [id, track] : got.robots) {
+    if (id == skip) continue;
+    for (const auto& e : track.estimates) {
+      if (e.step < from || e.step >= to) continue;
+      const auto it = ref.at(id).find(e.step);
+      if (it == ref.at(id).end()) {
+        ADD_FAILURE() << "robot " << id << ": no reference for step " << e.step;
+        continue;
+      }
+      d.worst = std::max({d.worst, rel(e.x, it->second.x), rel(e.P, it->second.P)});
+      ++d.rows;
+    }
+  }
+  return d;
+}
+
+/// Seeded, independent per delivery: drops `percent` of all deliveries of every topic.
+transport::InProcessNetwork::DropFilter random_loss(double percent, std::uint64_t seed) {
+  auto rng = std::make_shared<std::mt19937_64>(seed);
+  return [rng, percent](int, int, std::string_view) {
+    return std::uniform_real_distribution<double>(0.0, 100.0)(*rng) < percent;
+  };
+}
+
+long event_step(const protocol::TeamRunResult& r, int observer, int robot, const std::string& event) {
+  for (const auto& e : r.membership.at(observer)) {
+    if (e.robot == robot && e.event == event) return e.step;
+  }
+  return -1;
+}
+
+}  // namespace
+
+class BestEffortLoss : public ::testing::TestWithParam<protocol::Algorithm> {};
+
+TEST_P(BestEffortLoss, RepairedTeamEqualsTheLossFreeFilter) {
+  const auto sim = scenario("random_8robots.yaml");
+  auto input = protocol::simulated_run(sim, 1);
+  input.team = protocol::team_config(sim);
+  const auto algorithm = GetParam();
+  // The loss-free reference: the centralized EKF for IMDCL, the loss-free team for CI (CI has no joint filter).
+  Tracks ref;
+  if (algorithm == protocol::Algorithm::Ci) {
+    for (const auto& [id, t] : protocol::run_team_in_process(input, algorithm).robots) {
+      for (const auto& e : t.estimates) ref[id][e.step] = e;
+    }
+  } else {
+    ref = reference(input);
+  }
+  protocol::InProcessFaults faults;
+  faults.drop = random_loss(30.0, 7);
+  faults.max_repair_rounds = 200;
+  const auto got = protocol::run_team_in_process(input, algorithm, faults);
+  const auto d = compare(got, ref, 0, 1 << 30);
+  EXPECT_GT(got.dropped, 1000u);
+  EXPECT_GT(got.sequence_gaps, 0u) << "the receivers did not see the loss in the sequence numbers";
+  EXPECT_GT(got.repairs_requested, 0);
+  EXPECT_GT(got.repairs_answered, 0);
+  EXPECT_EQ(got.rejected_messages, 0u);
+  EXPECT_GT(d.rows, 4000u);
+  EXPECT_LE(d.worst, 1e-9);
+  for (const auto& [id, events] : got.membership) EXPECT_TRUE(events.empty()) << "robot " << id;
+  std::printf("[figure] %s, 30 %% of deliveries dropped: %zu dropped, %zu seen as sequence gaps, %ld repair "
+              "requests, %ld answers, %ld repair rounds over %zu steps; max rel dev from the loss-free filter "
+              "%.1e over %zu robot-steps\n",
+              protocol::to_string(algorithm), got.dropped, got.sequence_gaps, got.repairs_requested,
+              got.repairs_answered, got.repair_rounds, input.steps.size(), d.worst, d.rows);
+}
+
+TEST_P(BestEffortLoss, WithoutRepairALostMessageStopsTheStepLoudly) {
+  // Control: the same loss with no repair never yields an estimate silently built on a partial step.
+  const auto sim = scenario("random_8robots.yaml");
+  auto input = protocol::simulated_run(sim, 1);
+  input.team = protocol::team_config(sim);
+  protocol::InProcessFaults faults;
+  faults.drop = random_loss(30.0, 7);
+  try {
+    protocol::run_team_in_process(input, GetParam(), faults);
+    ADD_FAILURE() << "the run completed although deliveries were lost";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("did not complete"), std::string::npos) << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Algorithms, BestEffortLoss,
+                         ::testing::Values(protocol::Algorithm::Imdcl, protocol::Algorithm::ImdclAlt,
+                                           protocol::Algorithm::Ci),
+                         [](const auto& info) { return std::string(protocol::to_string(info.param)); });
+
+class MembershipAgreement : public ::testing::TestWithParam<protocol::Algorithm> {};
+
+TEST_P(MembershipAgreement, FalseLossSeenByOneAgentChangesNothing) {
+  // Agent 3 alone loses robot 5's liveliness at step 100 (a starved process, say); robot 5 is alive. Before
+  // the agreement, agent 3 dropped it on its own and the team split (different slot orders).
+  const auto sim = scenario("random_8robots.yaml");
+  auto input = protocol::simulated_run(sim, 1);
+  input.team = protocol::team_config(sim);
+  protocol::InProcessFaults faults;
+  faults.false_losses.insert({100, {3, 5}});
+  faults.false_losses.insert({200, {6, 1}});  // the leader, too, by a non-leader
+  const auto got = protocol::run_team_in_process(input, GetParam(), faults);
+  const auto d = compare(got, reference(input), 0, 1 << 30);
+  EXPECT_LE(d.worst, 1e-9);
+  EXPECT_GT(d.rows, 4000u);
+  for (const auto& [id, events] : got.membership) EXPECT_TRUE(events.empty()) << "robot " << id;
+  std::printf("[figure] %s, false liveliness losses seen by agents 3 (of 5) and 6 (of 1): max rel dev from the "
+              "centralized EKF %.1e over %zu robot-steps, no membership change\n",
+              protocol::to_string(GetParam()), d.worst, d.rows);
+}
+
+TEST_P(MembershipAgreement, FalseLossSeenByTheLeaderDropsTheRobotForEveryone) {
+  // The leader (robot 1) loses robot 5's liveliness at step 100: every agent drops 5 at the same step, 5 sees
+  // it is out, dead-reckons, asks to be admitted and is admitted at the same step by all.
+  const auto sim = scenario("random_8robots.yaml");
+  auto input = protocol::simulated_run(sim, 1);
+  input.team = protocol::team_config(sim);
+  protocol::InProcessFaults faults;
+  faults.false_losses.insert({100, {1, 5}});
+  const auto got = protocol::run_team_in_process(input, GetParam(), faults);
+  const long k_lost = event_step(got, 1, 5, "lost"), k_admit = event_step(got, 1, 5, "admitted");
+  EXPECT_EQ(k_lost, 100);
+  ASSERT_GT(k_admit, k_lost);
+  for (int id : {2, 3, 4, 6, 7, 8}) {
+    EXPECT_EQ(event_step(got, id, 5, "lost"), k_lost) << "agent " << id;
+    EXPECT_EQ(event_step(got, id, 5, "admitted"), k_admit) << "agent " << id;
+  }
+  EXPECT_EQ(event_step(got, 5, 5, "cut_off"), k_lost);
+  EXPECT_EQ(event_step(got, 5, 5, "admitted"), k_admit);
+  const auto ref = reference(input, 5, k_lost, k_admit, &got.robots.at(5));
+  const auto before = compare(got, ref, 0, k_lost);
+  const auto meanwhile = compare(got, ref, k_lost, k_admit, 5);
+  const auto after = compare(got, ref, k_admit, 1 << 30);
+  EXPECT_LE(before.worst, 1e-9);
+  EXPECT_LE(meanwhile.worst, 1e-9);
+  EXPECT_LE(after.worst, 1e-9);
+  EXPECT_GT(after.rows, 2000u);
+  std::printf("[figure] %s, false liveliness loss of 5 seen by the leader at step 100: all 8 agents drop it at "
+              "step %ld and admit it at %ld; max rel dev from the centralized EKF with that membership: before "
+              "%.1e, meanwhile %.1e, after %.1e (%zu rows)\n",
+              protocol::to_string(GetParam()), k_lost, k_admit, before.worst, meanwhile.worst, after.worst,
+              after.rows);
+}
+
+INSTANTIATE_TEST_SUITE_P(Algorithms, MembershipAgreement,
+                         ::testing::Values(protocol::Algorithm::Imdcl, protocol::Algorithm::ImdclAlt),
+                         [](const auto& info) { return std::string(protocol::to_string(info.param)); });
