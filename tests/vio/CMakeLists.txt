@@ -6,3 +6,6 @@ coopnav_add_gtest(NAME test_vio_propagation SOURCES test_vio_propagation.cpp
 coopnav_add_gtest(NAME test_vio_sim SOURCES test_vio_sim.cpp LIBS coopnav_vio_sim TIMEOUT 60)
 coopnav_add_gtest(NAME test_vio_filter SOURCES test_vio_filter.cpp LIBS coopnav_vio_sim coopnav_eval TIMEOUT 180)
 coopnav_add_gtest(NAME test_vio_team SOURCES test_vio_team.cpp LIBS coopnav_vio_sim TIMEOUT 60)
+coopnav_add_gtest(NAME test_vio_observability SOURCES test_vio_observability.cpp
+  LIBS coopnav_vio_sim coopnav_eval TIMEOUT 120)
+coopnav_add_gtest(NAME test_vio_hover SOURCES test_vio_hover.cpp LIBS coopnav_vio_sim coopnav_eval TIMEOUT 120)
