@@ -12,7 +12,9 @@
 //      real filter is the linearization of (19) around the dead-reckoned window: its velocity error (~0.1 m/s per
 //      axis) shifts the clones of the 1.2 s window by as much as the baseline the platform has when it starts
 //      moving again, so the triangulated depths and with them H are far off.
-// The real filter's post-hover ANEES is printed, not tested (it is the known inconsistency).
+// The real filter's post-hover ANEES is printed, not tested (it is the known inconsistency of that variant).
+//   3. the fix: with the updates of zero-parallax tracks (ZeroParallaxOptions, feature.hpp; on by default) the
+//      filter does not dead-reckon through the hover and stays consistent (Table I, full online calibration).
 // COOPNAV_VIO_HOVER_CSV=file writes the per-frame ANEES / RMSE / sigma of both filters (docs/vio/plot_hover.py);
 // COOPNAV_VIO_HOVER_RUNS=n changes the number of runs (default 10).
 #include <gtest/gtest.h>
@@ -26,6 +28,7 @@
 #include <map>
 
 #include "coopnav/eval/metrics.hpp"
+#include "coopnav/vio/camera_model.hpp"
 #include "coopnav/vio/state_helper.hpp"
 #include "coopnav/vio/updater_msckf.hpp"
 #include "coopnav/vio_sim/run.hpp"
@@ -123,6 +126,7 @@ TEST(VioHover, DeadReckoningConsistentAndExactLinearizationConsistentAfterwards)
   std::vector<Acc> real, exact;
   VioOptions opt;
   opt.zupt.enabled = false;
+  opt.msckf.zero_parallax.enabled = false;  // the filter as it was (and as OpenVINS): the hover's tracks are dropped
   CameraOptions fixed;
   fixed.estimate_time_offset = fixed.estimate_extrinsics = fixed.estimate_intrinsics = false;
   for (int k = 0; k < runs; ++k) {
@@ -193,4 +197,80 @@ TEST(VioHover, DeadReckoningConsistentAndExactLinearizationConsistentAfterwards)
   EXPECT_TRUE(b.contains(ex_p)) << ex_p;
   EXPECT_TRUE(b.contains(ex_v)) << ex_v;
   EXPECT_LT(ex_sigma, 0.5 * dr_sigma);  // the legitimate fall of sigma once the features return
+}
+
+TEST(VioHover, ZeroParallaxPointOnlyForStandstillTracks) {
+  std::vector<CameraCalib> cams{CameraCalib{}};
+  CameraOptions co;
+  ImuState x;
+  x.q_I_G = rot_to_jpl(exp_so3(Eigen::Vector3d(0.1, -0.2, 0.3)));
+  State s(0.0, x, cams, {co});
+  const Eigen::Vector3d p_f(1.0, -0.5, 6.0);
+  const auto& cal = s.cams[0];
+  auto track_with_baseline = [&](double baseline) {
+    s.clones.clear();
+    FeatureTrack tr;
+    for (int k = 0; k < 6; ++k) {
+      Clone c;
+      c.t_cam = 0.1 * k;
+      c.q_I_G = c.q_I_G_fej = rot_to_jpl(exp_so3(Eigen::Vector3d(0.02 * k, 0.01 * k, -0.03 * k)) * x.R_I_G());
+      c.p_G_I = c.p_G_I_fej = Eigen::Vector3d(baseline * k / 5.0, 0.0, 0.0);
+      s.clones.push_back(c);
+      double depth = 0;
+      tr.obs.push_back(TrackObservation{c.t_cam, 0,
+                                        project(c.q_I_G, c.p_G_I, cal.q_C_I, cal.p_C_I, cal.model, cal.zeta, p_f,
+                                                nullptr, &depth)});
+    }
+    s.P = Eigen::MatrixXd::Identity(s.size(), s.size());
+    return tr;
+  };
+  ZeroParallaxOptions o;
+  // standstill, rotating: a point at o.depth along the first ray, i.e. it projects onto every observation
+  const FeatureTrack still = track_with_baseline(0.0);
+  const auto p0 = zero_parallax_point(s, still, o);
+  ASSERT_TRUE(p0.has_value());
+  for (std::size_t k = 0; k < still.obs.size(); ++k) {
+    const Clone& c = s.clones[k];
+    double depth = 0;
+    const Eigen::Vector2d z = project(c.q_I_G, c.p_G_I, cal.q_C_I, cal.p_C_I, cal.model, cal.zeta, *p0, nullptr, &depth);
+    EXPECT_LT((z - still.obs[k].uv).norm(), 1e-6);
+    if (k == 0) {
+      EXPECT_NEAR(depth, o.depth, 1e-9);
+    }
+  }
+  // 30 cm of baseline at 6 m: ~3 deg of parallax, not a standstill
+  EXPECT_FALSE(zero_parallax_point(s, track_with_baseline(0.3), o).has_value());
+  o.enabled = false;
+  EXPECT_FALSE(zero_parallax_point(s, still, o).has_value());
+}
+
+// 3. Table I (full online calibration, FEJ, no ZUPT) with the zero-parallax updates (the default): consistent
+// through the hover and after it.
+TEST(VioHover, ZeroParallaxUpdatesKeepTheHoverConsistent) {
+  const std::string path = traj("MH_05_difficult");
+  REQUIRE_DATA(path);
+  const int runs = 10;
+  std::vector<Acc> acc;
+  VioOptions opt;
+  opt.zupt.enabled = false;
+  for (int k = 0; k < runs; ++k) {
+    VioSimConfig cfg;
+    cfg.trajectory_path = path;
+    cfg.duration = 24.0;
+    cfg.seed = 100 + k;
+    const VioSimulator sim(cfg);
+    const State init = make_initial_state(sim, sim.t_start(), {CameraOptions{}}, InitialSigmas{}, cfg.seed);
+    std::size_t i = 0;
+    run_vio(sim, opt, init, [&](const RunRecord&, const State& s) { record(acc, i++, s, sim); });
+  }
+  const auto b = eval::anees_bounds(3, runs);
+  const double hover = mean_over(acc, 19.0, 19.6, runs, &Acc::nees_p), after = mean_over(acc, 21.0, 29.0, runs, &Acc::nees_p),
+               all = mean_over(acc, 0.0, 1e9, runs, &Acc::nees_p);
+  const double rmse_hover = std::sqrt(mean_over(acc, 19.0, 19.6, runs, &Acc::se_p));
+  std::printf("zero-parallax updates, %d runs: position ANEES end of hover %.2f, after %.2f, whole %.2f (bounds [%.2f, "
+              "%.2f]); RMSE at the end of the hover %.3f m\n", runs, hover, after, all, b.lower, b.upper, rmse_hover);
+  EXPECT_TRUE(b.contains(hover)) << hover;
+  EXPECT_TRUE(b.contains(after)) << after;
+  EXPECT_TRUE(b.contains(all)) << all;
+  EXPECT_LT(rmse_hover, 0.1);  // no dead reckoning (0.57 m without, test above)
 }

@@ -114,7 +114,8 @@ TEST(VioObservability, MsckfJacobiansAnnihilateNullspaceThroughTheHover) {
   CameraOptions co;  // full online calibration, as the report
   const State init = make_initial_state(sim, sim.t_start(), {co}, InitialSigmas{}, cfg.seed);
   VioOptions opt;
-  opt.zupt.enabled = false;  // dead reckoning through the hover, as the paper
+  opt.zupt.enabled = false;                 // dead reckoning through the hover, as the paper:
+  opt.msckf.zero_parallax.enabled = false;  // no updates from the standstill's tracks either
   VioEstimator est(opt, init);
   std::map<std::uint64_t, FeatureTrack> shadow;  // every observation, by id (own copy of the tracks)
   std::size_t next_imu = 0;
@@ -141,7 +142,8 @@ TEST(VioObservability, MsckfJacobiansAnnihilateNullspaceThroughTheHover) {
       for (const auto& o : tr.obs)
         if (s.find_clone(o.t_cam) >= 0) w.obs.push_back(o);
       if (w.obs.size() < 3) continue;
-      const auto p_f = triangulate(s, w);
+      auto p_f = triangulate(s, w);
+      if (!p_f) p_f = zero_parallax_point(s, w, ZeroParallaxOptions{});  // the hover's tracks: checked as well
       if (!p_f) continue;
       for (bool fej : {true, false}) {
         Eigen::VectorXd r;
@@ -158,7 +160,9 @@ TEST(VioObservability, MsckfJacobiansAnnihilateNullspaceThroughTheHover) {
     if (fi % 6 == 0 && !window.empty()) {
       State a = s;
       const Eigen::Matrix4d I0 = N.transpose() * a.P.ldlt().solve(N);
-      const MsckfStats st = MsckfUpdater(opt.msckf).update(a, window);
+      MsckfOptions with_zp = opt.msckf;
+      with_zp.zero_parallax.enabled = true;
+      const MsckfStats st = MsckfUpdater(with_zp).update(a, window);
       if (st.features_used > 0) {
         const Eigen::Matrix4d I1 = N.transpose() * a.P.ldlt().solve(N);
         worst_info = std::max(worst_info, (I1 - I0).norm() / I0.norm());

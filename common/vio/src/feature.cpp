@@ -146,4 +146,30 @@ std::optional<Eigen::Vector3d> triangulate(const State& state, const FeatureTrac
   return p;
 }
 
+std::optional<Eigen::Vector3d> zero_parallax_point(const State& state, const FeatureTrack& track,
+                                                   const ZeroParallaxOptions& options) {
+  if (!options.enabled) return std::nullopt;
+  std::vector<CamPose> views;
+  for (const auto& o : track.obs) {
+    const int k = state.find_clone(o.t_cam);
+    if (k < 0) continue;
+    const auto& cal = state.cams[o.cam];
+    CamPose v;
+    v.R_C_G = jpl_to_rot(cal.q_C_I) * jpl_to_rot(state.clones[k].q_I_G);
+    v.p_G_C = state.clones[k].p_G_I - v.R_C_G.transpose() * cal.p_C_I;
+    v.uv = undistort(cal.model, cal.zeta, o.uv);
+    views.push_back(v);
+  }
+  if (views.size() < 2) return std::nullopt;
+  const CamPose& a = views.front();
+  const Eigen::Vector3d ray_a = a.R_C_G.transpose() * Eigen::Vector3d(a.uv(0), a.uv(1), 1.0);
+  const Eigen::Vector3d d_a = ray_a.normalized();
+  const double cos_max = std::cos(options.max_parallax_deg * M_PI / 180.0);
+  for (const auto& v : views) {
+    const Eigen::Vector3d d = (v.R_C_G.transpose() * Eigen::Vector3d(v.uv(0), v.uv(1), 1.0)).normalized();
+    if (d.dot(d_a) < cos_max) return std::nullopt;
+  }
+  return Eigen::Vector3d(a.p_G_C + options.depth * ray_a);  // depth along the anchor camera's optical axis
+}
+
 }  // namespace coopnav::vio

@@ -110,7 +110,11 @@ MsckfStats MsckfUpdater::update(State& state, const std::vector<FeatureTrack>& t
     for (const auto& o : tr.obs) m += state.find_clone(o.t_cam) >= 0 ? 1 : 0;
     if (m < options_.min_observations) continue;
     ++stats.features_in;
-    const auto p_f = triangulate(state, tr, options_.triangulation);
+    auto p_f = triangulate(state, tr, options_.triangulation);
+    if (!p_f) {
+      p_f = zero_parallax_point(state, tr, options_.zero_parallax);
+      stats.zero_parallax += p_f ? 1 : 0;
+    }
     if (!p_f) {
       ++stats.rejected_triangulation;
       continue;

@@ -64,4 +64,23 @@ struct TriangulationOptions {
 std::optional<Eigen::Vector3d> triangulate(const State& state, const FeatureTrack& track,
                                            const TriangulationOptions& options = {});
 
+/// Tracks that fail triangulation because the platform stands still (issue 8, the MH_05 hover). Not in OpenVINS nor
+/// in the C-VIO paper. Such a track still says that the camera did not translate relative to the scene; dropping it
+/// makes the filter dead-reckon through a standstill, and after 8 s of it the first updates of the returning
+/// features are far outside the linear range of (17)-(19) (docs/VIO.md). If every bearing of the track (G frame,
+/// rotations of the current clone estimates) is within max_parallax_deg of the anchor's (first observation's), the
+/// feature is placed at `depth` along the anchor's ray and used like any other: the nullspace projection (18)
+/// removes its 3D error to first order, and with a parallax at the level of the pixel noise the depth only enters
+/// through the translation, which is ~0 (the MH_05 results do not change between 3 m and 15 m, docs/VIO.md).
+struct ZeroParallaxOptions {
+  bool enabled = true;
+  double max_parallax_deg = 0.3;  ///< ~2.4 px at the EuRoC focal length, i.e. within the noise of a few 1 px pixels
+  double depth = 5.0;             ///< m, nominal depth of the linearization point along the anchor's ray
+};
+
+/// The linearization point of a zero-parallax track (see ZeroParallaxOptions), or nullopt if its parallax is larger,
+/// it has fewer than 2 observations with a clone, or the options are disabled.
+std::optional<Eigen::Vector3d> zero_parallax_point(const State& state, const FeatureTrack& track,
+                                                   const ZeroParallaxOptions& options);
+
 }  // namespace coopnav::vio

@@ -3,7 +3,9 @@
 //   N^T r = N^T H_x dx + N^T n   (N: left nullspace of H_f)       (18)
 //   r'  = H_x' dx + n'                                            (19)
 // N^T is applied as the Givens rotations that zero H_f below its first 3 rows (paper eq. (21) uses the same
-// rotations); the rotated rows 3.. are (19). Each feature passes a chi-square gate (95 % by default), then all
+// rotations); the rotated rows 3.. are (19). A track that fails triangulation but whose parallax is within the
+// pixel noise (a standstill) is linearized at a nominal depth instead of being dropped (feature.hpp,
+// ZeroParallaxOptions; not in the paper). Each feature passes a chi-square gate (95 % by default), then all
 // features are stacked and, if rows > state size, compressed by a QR of H (Householder); one EKF update follows.
 // FEJ: the Jacobians w.r.t. clone poses and the feature use the clones' first estimates, and the feature is
 // linearized at its position relative to the anchor clone (first observation) re-placed with the anchor's first
@@ -38,12 +40,14 @@ struct MsckfOptions {
   int min_observations = 3;
   bool use_fej = true;
   TriangulationOptions triangulation;
+  ZeroParallaxOptions zero_parallax;  ///< tracks of a standstill (feature.hpp; not in the paper, on by default)
 };
 
 struct MsckfStats {
   int features_in = 0;
   int features_used = 0;
   int rejected_triangulation = 0;
+  int zero_parallax = 0;  ///< features that entered through zero_parallax_point (counted in features_in)
   int rejected_chi2 = 0;
   int rows = 0;  ///< rows of the stacked (19) before compression
 };
