@@ -74,7 +74,12 @@ TEST(VioScenario, ParsesWithDefaultsOfTableI) {
   EXPECT_DOUBLE_EQ(s.accel_walk, 3.0e-3);
   EXPECT_DOUBLE_EQ(s.pixel_sigma, 1.0);
   EXPECT_TRUE(s.fej);
+  EXPECT_TRUE(s.zero_parallax_updates);  // ours, on by default (docs/VIO.md)
   EXPECT_TRUE(io::is_vio_scenario(d.write("ok2.yaml", kBase)));
+  const auto off = io::load_vio_scenario(d.write("off.yaml", replace_line(kBase, 11, "  clones: 11\n  zero_parallax_updates: false")));
+  EXPECT_FALSE(off.zero_parallax_updates);
+  EXPECT_THROW(io::load_vio_scenario(d.write("bad.yaml", replace_line(kBase, 11, "  clones: 11\n  zero_parallax_updates: 3"))),
+               io::ConfigError);
 }
 
 TEST(VioScenario, ShippedScenariosAreVio) {

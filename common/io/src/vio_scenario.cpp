@@ -121,10 +121,11 @@ private:
   }
 
   void estimator(const Field& f) {
-    f.allow_keys({"clones", "fej", "zupt", "pixel_sigma", "chi2_confidence", "calibration"});
+    f.allow_keys({"clones", "fej", "zupt", "zero_parallax_updates", "pixel_sigma", "chi2_confidence", "calibration"});
     if (auto g = f.opt("clones")) s_.clones = static_cast<int>(g->integer_in(2, 100));
     if (auto g = f.opt("fej")) s_.fej = g->boolean();
     if (auto g = f.opt("zupt")) s_.zupt = g->boolean();
+    if (auto g = f.opt("zero_parallax_updates")) s_.zero_parallax_updates = g->boolean();
     if (auto g = f.opt("pixel_sigma")) s_.estimator_pixel_sigma = g->positive();
     if (auto g = f.opt("chi2_confidence")) {
       s_.chi2_confidence = g->number();
@@ -210,6 +211,7 @@ nlohmann::json to_json(const VioScenario& s) {
   j["estimator"] = {{"clones", s.clones},
                     {"fej", s.fej},
                     {"zupt", s.zupt},
+                    {"zero_parallax_updates", s.zero_parallax_updates},
                     {"pixel_sigma", s.estimator_pixel_sigma},
                     {"chi2_confidence", s.chi2_confidence},
                     {"calibration",

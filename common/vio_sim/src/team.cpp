@@ -62,6 +62,7 @@ vio::VioOptions vio_options(const io::VioScenario& s) {
   o.msckf.pixel_sigma = s.estimator_pixel_sigma;
   o.msckf.chi2_confidence = s.chi2_confidence;
   o.zupt.enabled = s.zupt;
+  o.msckf.zero_parallax.enabled = s.zero_parallax_updates;
   return o;
 }
 

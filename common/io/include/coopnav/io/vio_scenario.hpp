@@ -47,6 +47,9 @@ struct VioScenario {
   int clones = 12;
   bool fej = true;
   bool zupt = false;  ///< not in the paper
+  /// Zero-parallax tracks (a standstill) updated at a nominal depth (vio/feature.hpp ZeroParallaxOptions; not in
+  /// the paper nor in OpenVINS): on by default, since without it an 8 s hover breaks consistency (docs/VIO.md).
+  bool zero_parallax_updates = true;
   double estimator_pixel_sigma = 1.0;
   double chi2_confidence = 0.95;
   bool calib_time_offset = true, calib_extrinsics = true, calib_intrinsics = true;
