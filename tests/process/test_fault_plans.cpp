@@ -231,11 +231,13 @@ TEST(FaultPlans, PartitionedAgentRejoinsAfterTheHeal) {
   if (!netns_available(&why)) GTEST_SKIP() << "partition test skipped: " << why;
   const fs::path dir = fs::path(::testing::TempDir()) / "fp_partition";
   fs::remove_all(dir);
-  const auto scenario = short_scenario(dir, 50);
+  // The fault: one agent cut off for 10 s (configs/faults/partition_agent2_10s.yaml). At pace 2.5 the
+  // 10 s are 250 steps; 70 s of scenario leave room for the lease, the heal, the rediscovery and the rejoin.
+  const auto scenario = short_scenario(dir, 70);
   const auto plan = write_plan(dir, "partition",
-                               "description: agent 2 cut off for 6 s\n"
+                               "description: agent 2 cut off for 10 s\n"
                                "events:\n"
-                               "  - {at: 2, action: partition, agents: [2], duration: 6}\n");
+                               "  - {at: 2, action: partition, agents: [2], duration: 10}\n");
   NetnsGuard guard{"cfp" + std::to_string(::getpid() % 100000)};
   const fs::path run = dir / "run";
   const auto r = run_coopnav("run " + scenario.string() + " --algorithms imdcl --no-plots --agent-log-level info --pace 2.5 --out " +
@@ -246,9 +248,12 @@ TEST(FaultPlans, PartitionedAgentRejoinsAfterTheHeal) {
   ASSERT_EQ(log.size(), 2u);
   EXPECT_EQ(log[1].at("what"), "heal (partition over)");
   EXPECT_EQ(membership_step(run, 2, 2, "cut_off") >= 0, true) << "agent 2 never noticed it was cut off";
-  check_rejoin(run, scenario, 2, "imdcl partition of agent 2 for 6 s (nftables)");
-  std::printf("[figure] partition: heal at step %ld, admitted at step %ld\n",
-              log[1].at("slowest_step").get<long>(), membership_step(run, 1, 2, "admitted"));
+  check_rejoin(run, scenario, 2, "imdcl partition of agent 2 for 10 s (nftables)");
+  // slowest_step at the heal is the cut-off agent's: it waits for the team while out (RELIABILITY.md).
+  std::printf("[figure] partition: healed %.1f s after the team formed (cut-off agent at step %ld), admitted at "
+              "step %ld\n",
+              log[1].at("t_s").get<double>(), log[1].at("slowest_step").get<long>(),
+              membership_step(run, 1, 2, "admitted"));
 }
 
 TEST(FaultPlans, ReliableQosUnderNftablesLossEqualsLossFree) {
@@ -279,4 +284,49 @@ TEST(FaultPlans, ReliableQosUnderNftablesLossEqualsLossFree) {
   std::printf("[figure] imdcl, 30 %% nftables loss on every link, reliable QoS: all %ld steps equal to the loss-free "
               "run (max rel dev %.1e), wall %.1f s\n",
               sim.num_steps(), worst, s.at("wall_time_s").get<double>());
+}
+
+// Bandwidth cap: tc tbf at 256 kbit/s on every agent's eth0 for the whole run, reliable QoS. The cap only
+// delays samples, so every estimate must equal the uncapped in-process run (independent of DDS), no update
+// sample may be missing, and the tbf qdisc must really have been installed (the plan's log says ok, and
+// `tc` lists it while the run goes on: checked through the log's commands having succeeded).
+TEST(FaultPlans, BandwidthCapKeepsReliableRunsExact) {
+  std::string why;
+  if (!netns_available(&why)) GTEST_SKIP() << "bandwidth test skipped: " << why;
+  if (std::system("command -v tc >/dev/null 2>&1") != 0) GTEST_SKIP() << "bandwidth test skipped: needs the tc command";
+  const fs::path dir = fs::path(::testing::TempDir()) / "fp_bandwidth";
+  fs::remove_all(dir);
+  const auto scenario = short_scenario(dir, 20);
+  const auto plan = write_plan(dir, "bandwidth", "description: 256 kbit/s on every agent\nevents:\n"
+                                                 "  - {at: 0, action: bandwidth, rate_kbit: 256, agents: all}\n");
+  NetnsGuard guard{"cfb" + std::to_string(::getpid() % 100000)};
+  const fs::path run = dir / "run";
+  const auto r = run_coopnav("run " + scenario.string() + " --algorithms imdcl --no-plots --out " + run.string() +
+                             " --fault-plan " + plan.string() + " --netns " + guard.prefix);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto s = load_json(run / "summary.json");
+  const auto& log = s.at("fault_plan").at("log");
+  ASSERT_GE(log.size(), 1u);
+  EXPECT_EQ(log[0].at("action"), "bandwidth");
+  EXPECT_TRUE(log[0].at("ok").get<bool>()) << log[0].dump();
+  EXPECT_NE(log[0].dump().find("tbf rate 256kbit"), std::string::npos) << log[0].dump();
+  const sim::Simulator sim(io::load_scenario(scenario.string()));
+  const auto clean = protocol::run_team_in_process(sim, protocol::Algorithm::Imdcl, 0, protocol::team_config(sim));
+  double worst = 0;
+  for (const auto& [id, track] : clean.robots) {
+    const auto rows = test::read_state(run / ("agent_" + std::to_string(id)) / "state.csv", 3);
+    ASSERT_EQ(rows.size(), track.estimates.size());
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      worst = std::max({worst, test::rel(rows[k].x, track.estimates[k].x), test::rel(rows[k].P, track.estimates[k].P)});
+    }
+  }
+  EXPECT_LE(worst, 1e-9);
+  // Reliable QoS under a cap: every update sample published reached every agent.
+  ASSERT_TRUE(s.at("delivery").contains("coopnav/UpdateMessage")) << s.at("delivery").dump();
+  EXPECT_GT(s.at("delivery").at("coopnav/UpdateMessage").at("published").get<double>(), 0);
+  EXPECT_EQ(s.at("delivery").at("coopnav/UpdateMessage").at("missed").get<double>(), 0);
+  std::printf("[figure] imdcl, 256 kbit/s tbf cap on every agent, lockstep: all %ld steps equal to the uncapped "
+              "in-process run (max rel dev %.1e), wall %.1f s (%.0f steps/s)\n",
+              sim.num_steps(), worst, s.at("wall_time_s").get<double>(),
+              sim.num_steps() / s.at("wall_time_s").get<double>());
 }

@@ -5,8 +5,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <map>
 #include <memory>
 #include <optional>
+#include <set>
 
 #include <chrono>
 #include <cstdio>
@@ -44,6 +46,7 @@ struct RunOptions {
   std::string security;  ///< DDS Security material (deploy/make_security.sh DIR) for every process
   bool latency_log = false;  ///< every agent writes RUN/agent_<id>/latency.csv (--latency-log)
   std::string fault_plan;  ///< a fault plan (configs/faults/README.md)
+  std::string compare_to;  ///< a reference run directory (--compare-to): deviations written to summary.json
 };
 
 std::string netns_script() { return std::string(COOPNAV_SOURCE_DIR) + "/deploy/netns.sh"; }
@@ -110,6 +113,107 @@ nlohmann::json read_json(const std::filesystem::path& p) {
   } catch (const std::exception&) {
     return nullptr;
   }
+}
+
+/// Peer-to-peer delivery over the agents' traffic.json: for every topic that some agent published and every
+/// agent received except Heartbeat (IMDCL/IMDCL-alt update-messages, CI messages, team snapshots), samples published
+/// by the team and, per receiving agent, how many of them it did not receive. Received counts include an
+/// agent's own samples (DDS delivers them to its own reader), so agent a missed (sum_s sent_s - received_a).
+/// A killed, restarted or cut-off agent misses what was published while it was away: the figure counts
+/// every sample some agent never got, whatever the cause. Rejected samples count as received.
+nlohmann::json delivery_of(const nlohmann::json& traffic, const std::vector<int>& ids) {
+  nlohmann::json out = nlohmann::json::object();
+  std::vector<const nlohmann::json*> agents;
+  for (int id : ids) {
+    const auto key = "agent_" + std::to_string(id);
+    if (!traffic.is_object() || !traffic.contains(key)) return out;  // an agent without traffic.json: no figure
+    agents.push_back(&traffic[key]);
+  }
+  if (agents.empty()) return out;
+  std::set<std::string> topics;  // published by some agent
+  for (const auto* a : agents) {
+    if (!a->contains("sent")) continue;
+    for (const auto& item : (*a)["sent"].items()) topics.insert(item.key());
+  }
+  for (const auto& topic : topics) {
+    if (topic.find("Heartbeat") != std::string::npos) continue;
+    bool everywhere = true;  // received by every agent (a topic all of them subscribe to)
+    for (const auto* a : agents) everywhere = everywhere && a->contains("received") && (*a)["received"].contains(topic);
+    if (!everywhere) continue;
+    double published = 0;
+    for (const auto* a : agents) {
+      if (a->contains("sent") && (*a)["sent"].contains(topic)) published += (*a)["sent"][topic]["messages"].get<double>();
+    }
+    double missed = 0;
+    nlohmann::json per_agent;
+    for (std::size_t i = 0; i < agents.size(); ++i) {
+      const double m = std::max(0.0, published - (*agents[i])["received"][topic]["messages"].get<double>());
+      per_agent[std::to_string(ids[i])] = m;
+      missed += m;
+    }
+    out[topic] = {{"published", published}, {"missed", missed}, {"missed_by_agent", per_agent},
+                  {"expected_deliveries", published * static_cast<double>(agents.size())}};
+  }
+  return out;
+}
+
+/// This run against a reference run directory (--compare-to), robot by robot over the steps both have in
+/// state.csv: largest position difference (m), largest relative difference of x and of P
+/// (max|a-b| / max(1, max|b|)), how many steps agree to 1e-12, and the metrics of both runs side by side.
+nlohmann::json compare_runs(const std::filesystem::path& dir, const nlohmann::json& summary,
+                            const std::filesystem::path& ref_dir, const std::vector<int>& ids) {
+  nlohmann::json out;
+  out["reference"] = ref_dir.string();
+  const auto ref_summary = read_json(ref_dir / "summary.json");
+  if (ref_summary.is_null()) throw std::runtime_error("--compare-to " + ref_dir.string() + ": no readable summary.json");
+  out["reference_algorithm"] = ref_summary.value("algorithm", "");
+  if (ref_summary.contains("wall_time_s")) {
+    out["wall_time_s"] = {{"this", summary.value("wall_time_s", 0.0)}, {"reference", ref_summary["wall_time_s"]}};
+  }
+  const auto rel = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+    return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
+  };
+  double worst_pos = 0, worst_rel = 0;
+  for (int id : ids) {
+    const auto key = std::to_string(id);
+    const auto mine = eval_run::read_state_csv(io::agent_dir(dir, id) / "state.csv");
+    const auto ref_path = io::agent_dir(ref_dir, id) / "state.csv";
+    if (!std::filesystem::exists(ref_path)) throw std::runtime_error("--compare-to: no " + ref_path.string());
+    const auto ref = eval_run::read_state_csv(ref_path);
+    std::map<long, const eval_run::StateRow*> by_step;
+    for (const auto& r : ref) by_step[r.step] = &r;
+    double pos = 0, rx = 0, rp = 0;
+    long compared = 0, equal = 0, first_diff = -1;
+    for (const auto& r : mine) {
+      const auto it = by_step.find(r.step);
+      if (it == by_step.end() || it->second->x.size() != r.x.size()) continue;
+      const auto& q = *it->second;
+      const double dp = (r.x.head<2>() - q.x.head<2>()).norm();
+      const double dx = rel(r.x, q.x), dP = rel(r.P, q.P);
+      pos = std::max(pos, dp), rx = std::max(rx, dx), rp = std::max(rp, dP);
+      ++compared;
+      if (std::max(dx, dP) <= 1e-12) {
+        ++equal;
+      } else if (first_diff < 0) {
+        first_diff = r.step;
+      }
+    }
+    nlohmann::json m = {{"steps_compared", compared}, {"steps_equal_1e-12", equal}, {"first_step_differing", first_diff},
+                        {"max_position_difference_m", pos}, {"max_rel_difference_x", rx}, {"max_rel_difference_P", rp}};
+    for (const char* f : {"position_rmse_m", "heading_rmse_deg", "anees"}) {
+      if (summary.contains("metrics") && summary["metrics"]["robots"].contains(key)) {
+        m[f] = {{"this", summary["metrics"]["robots"][key][f]}};
+        if (ref_summary.contains("metrics") && ref_summary["metrics"]["robots"].contains(key)) {
+          m[f]["reference"] = ref_summary["metrics"]["robots"][key][f];
+        }
+      }
+    }
+    out["robots"][key] = m;
+    worst_pos = std::max(worst_pos, pos), worst_rel = std::max({worst_rel, rx, rp});
+  }
+  out["max_position_difference_m"] = worst_pos;
+  out["max_rel_difference"] = worst_rel;
+  return out;
 }
 
 /// Runs one algorithm; returns its summary (also written to DIR/summary.json).
@@ -254,6 +358,18 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
     spdlog::error("{}: evaluation failed: {}", algorithm_name, e.what());
     summary["ok"] = false;
   }
+  summary["delivery"] = delivery_of(summary.value("traffic", nlohmann::json::object()), source.robot_ids());
+  if (!o.compare_to.empty()) {
+    // With several algorithms the reference is REF/<algorithm> when that exists (a multi-algorithm run).
+    std::filesystem::path ref = o.compare_to;
+    if (std::filesystem::exists(ref / algorithm_name / "summary.json")) ref = ref / algorithm_name;
+    try {
+      summary["compare_to"] = compare_runs(dir, summary, ref, source.robot_ids());
+    } catch (const std::exception& e) {
+      spdlog::error("{}: comparison with {} failed: {}", algorithm_name, ref.string(), e.what());
+      summary["compare_to"] = {{"reference", ref.string()}, {"error", e.what()}};
+    }
+  }
   io::write_json_atomic(dir / "summary.json", summary);
   if (!result.ok()) {
     for (const auto& p : result.processes) {
@@ -331,6 +447,11 @@ void add_run_command(CLI::App& app) {
                   "run under a fault plan (configs/faults/*.yaml): loss, partition, bandwidth caps (root, network "
                   "namespaces), SIGKILL and restart; writes RUN/faults.log")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--compare-to", o->compare_to,
+                  "a reference run directory (e.g. the clean run): summary.json gets \"compare_to\" with, per robot, "
+                  "the largest position / relative state and covariance difference, equal steps, and both runs' "
+                  "RMSE and ANEES")
+      ->check(CLI::ExistingDirectory);
   cmd->callback([o] {
     if (!o->fault_plan.empty()) (void)io::load_fault_plan(o->fault_plan);  // a bad plan fails before anything runs
     if (!o->source.scenario.empty() && io::is_vio_scenario(o->source.scenario)) {
@@ -354,6 +475,13 @@ void add_run_command(CLI::App& app) {
       summaries.push_back(std::move(s));
     }
     print_comparison(summaries);
+    for (const auto& s : summaries) {
+      if (!s.contains("compare_to") || !s["compare_to"].contains("max_position_difference_m")) continue;
+      const auto& c = s["compare_to"];
+      std::printf("%s vs %s: max position difference %.3g m, max relative difference (x, P) %.3g\n",
+                  s.value("algorithm", "?").c_str(), c["reference"].get<std::string>().c_str(),
+                  c["max_position_difference_m"].get<double>(), c["max_rel_difference"].get<double>());
+    }
     std::cout << "results in " << out.string() << "\n";
     if (!ok) exit_status() = 1;
   });
