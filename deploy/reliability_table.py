@@ -94,8 +94,12 @@ def run(args, scenario, algorithm, out, pace, plan=None, netns=False, compare=No
 
 
 def latency_ms(run_dir):
-    """Slot latency (ms) of every (step, order): last 'applied' minus the master's 'published' (latency.csv)."""
-    published, applied = {}, {}
+    """From latency.csv (IMDCL, IMDCL-alt, CI slots): the slot latency (ms) of every (step, order), the last
+    agent's 'applied' minus the master's 'published'; and the update slots not applied by every agent that was
+    running then: an agent is expected to apply the slots whose step lies within the steps its own log covers
+    (a killed process writes no log, so a restarted agent counts from the step after the one it resumed from,
+    traffic.json "resumed_from_step")."""
+    published, applied, appliers, span = {}, {}, {}, {}
     for path in glob.glob(os.path.join(run_dir, "agent_*", "latency.csv")):
         with open(path) as f:
             for line in f:
@@ -103,16 +107,45 @@ def latency_ms(run_dir):
                 if len(parts) != 5 or parts[0] not in ("P", "A"):
                     continue
                 key = (int(parts[1]), int(parts[2]))
-                t = int(parts[4])
+                agent, t = int(parts[3]), int(parts[4])
+                lo, hi = span.get(agent, (key[0], key[0]))
+                span[agent] = (min(lo, key[0]), max(hi, key[0]))
                 if parts[0] == "P":
                     published[key] = t
                 else:
                     applied[key] = max(applied.get(key, t), t)
+                    appliers.setdefault(key, set()).add(agent)
+    for path in glob.glob(os.path.join(run_dir, "agent_*", "traffic.json")):
+        # A restarted agent (--resume) was expected to apply everything after the step it resumed from.
+        t = json.load(open(path))
+        agent, resumed = t.get("robot"), t.get("resumed_from_step", -1)
+        if agent in span and resumed is not None and resumed >= 0:
+            span[agent] = (resumed + 1, span[agent][1])
     lat = sorted((applied[k] - published[k]) / 1e6 for k in published if k in applied)
     if not lat:
         return None
+    not_applied = 0
+    for k in published:
+        expected = set(a for a, (lo, hi) in span.items() if lo <= k[0] <= hi)
+        not_applied += len(expected - appliers.get(k, set()))
     pick = lambda q: lat[min(len(lat) - 1, int(q / 100.0 * len(lat)))]
-    return {"slots": len(lat), "p50": pick(50), "p99": pick(99), "max": lat[-1]}
+    return {"slots": len(published), "not_applied": not_applied, "p50": pick(50), "p99": pick(99), "max": lat[-1]}
+
+
+def fault_window(run_dir):
+    """(seconds, steps) between a timed fault and its undo (faults.log: time since the team formed and the
+    slowest agent's step at each action), or None."""
+    rows = []
+    path = os.path.join(run_dir, "faults.log")
+    if not os.path.exists(path):
+        return None
+    for line in open(path):
+        m = re.match(r"^\s+([0-9.]+)\s+(-?[0-9]+)\s+event", line)
+        if m:
+            rows.append((float(m.group(1)), int(m.group(2))))
+    if len(rows) != 2 or "end of" not in open(path).read() and "heal" not in open(path).read():
+        return None
+    return rows[1][0] - rows[0][0], rows[1][1] - rows[0][1]
 
 
 def team_metrics(s):
@@ -143,38 +176,56 @@ def missed_other(s):
 
 
 def rejected(s):
-    return int(sum(t.get("rejected_messages", 0) for k, t in s.get("traffic", {}).items() if k.startswith("agent_")))
+    traffic = s.get("traffic") or {}
+    return int(sum(t.get("rejected_messages", 0) for k, t in traffic.items() if k.startswith("agent_")))
+
+
+def steps_done(run_dir):
+    """Steps every agent completed (state.csv rows after step 0), also of a run stopped by --timeout."""
+    counts = []
+    for path in glob.glob(os.path.join(run_dir, "agent_*", "state.csv")):
+        counts.append(max(0, sum(1 for _ in open(path)) - 2))
+    return min(counts) if counts else 0
 
 
 def fmt_lat(l):
-    return "–" if not l else "%.1f / %.1f" % (l["p50"], l["p99"])
+    return "–" if not l else "%.1f / %.1f / %.0f" % (l["p50"], l["p99"], l["max"])
 
 
 def row_line(fault, algorithm, clean, faulted, rid):
     cm, fm = team_metrics(clean), team_metrics(faulted)
     cmp_ = faulted.get("compare_to", {})
     miss = missed_updates(faulted)
-    cmiss = missed_updates(clean)
-    ok = "" if faulted.get("_exit") == 0 and faulted.get("ok") else " **(run failed, exit %s)**" % faulted.get("_exit")
+    lat_c, lat_f = latency_ms(clean["_dir"]), latency_ms(faulted["_dir"])
+    done, total = steps_done(faulted["_dir"]), faulted.get("steps", 0)
+    if faulted.get("_exit") == 0 and faulted.get("ok"):
+        ok = ""
+    elif 0 < done < total:
+        ok = " **(stopped by --timeout at step %d of %d; figures over those steps)**" % (done, total)
+    else:
+        ok = " **(run failed, exit %s)**" % faulted.get("_exit")
     cells = [
         fault, algorithm + ok,
         "%.3f → %.3f" % (cm["rmse"], fm["rmse"]) if cm and fm else "–",
         "%.2f → %.2f" % (cm["anees"], fm["anees"]) if cm and fm else "–",
         "%.2g" % cmp_["max_position_difference_m"] if "max_position_difference_m" in cmp_ else "–",
+        ("%d of %d" % (lat_f["not_applied"], lat_f["slots"])) if lat_f else "–",
         (("%d of %d" % miss) if miss else "–") + (" (+%d other)" % missed_other(faulted) if missed_other(faulted) else ""),
         str(rejected(faulted)),
-        "%s → %s" % (fmt_lat(latency_ms(clean["_dir"])), fmt_lat(latency_ms(faulted["_dir"]))),
+        "%s → %s" % (fmt_lat(lat_c), fmt_lat(lat_f)),
         "%.1f → %.1f" % (clean.get("wall_time_s", float("nan")), faulted.get("wall_time_s", float("nan"))),
+        ("%d steps in %.1f s" % (fault_window(faulted["_dir"])[1], fault_window(faulted["_dir"])[0]))
+        if fault_window(faulted["_dir"]) else "–",
         "`deploy/reliability_table.py --rows %s --algorithms %s`" % (rid, algorithm),
     ]
     return "| " + " | ".join(cells) + " |"
 
 
 HEADER = ("| fault | algorithm | pos RMSE m, clean → faulted (mean of robots) | ANEES clean → faulted | "
-          "max \\|Δpos\\| vs clean (m) | update samples missed / published | rejected | "
-          "latency p50 / p99 ms, clean → faulted | wall s, clean → faulted | "
+          "max \\|Δpos\\| vs clean (m) | update slots not applied / published | DDS update samples not received / published | rejected | "
+          "update latency p50 / p99 / max ms, clean → faulted | wall s, clean → faulted | "
           "reproduce (clean + faulted run; commands in OUT/table.json) | steps/s clean → faulted |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|")
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
 def main():
@@ -222,8 +273,8 @@ def main():
             f = run(args, scenarios[short], a, d, 0 if short else args.pace, plan=plan, netns=network,
                     compare=c["_dir"])
             f["_dir"] = d
-            steps = f.get("steps", 0)
-            rate = "%.0f → %.0f" % (steps / c["wall_time_s"], steps / f["wall_time_s"]) \
+            steps_c, steps_f = steps_done(c["_dir"]), steps_done(d)
+            rate = "%.0f → %.2g" % (steps_c / c["wall_time_s"], steps_f / f["wall_time_s"]) \
                 if f.get("wall_time_s") and c.get("wall_time_s") else "–"
             lines.append(row_line(fault + (" (lockstep)" if short else ""), a, c, f, rid) + " %s |" % rate)
             records.append({"row": rid, "algorithm": a, "clean": c["_dir"], "faulted": d, "command": f["_cmd"],

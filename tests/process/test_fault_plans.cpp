@@ -201,9 +201,18 @@ TEST(FaultPlans, KilledAgentRestartsAndRejoins) {
                                  "  - {at_step: 100, action: kill, agent: 2}\n"
                                  "  - {at_step: 130, action: restart, agent: 2}\n");
     const fs::path run = dir / "run";
+    // For IMDCL also a clean run first, and the faulted run compared to it (`coopnav run --compare-to`).
+    const bool compare = std::string(algorithm) == "imdcl";
+    const fs::path clean = dir / "clean";
+    if (compare) {
+      const auto c = run_coopnav("run " + scenario.string() + " --algorithms imdcl --no-plots --pace 4 --out " +
+                                 clean.string() + " --domain " + std::to_string(test::private_domain(42)));
+      ASSERT_EQ(c.status, 0) << c.output;
+    }
     const auto r = run_coopnav("run " + scenario.string() + " --algorithms " + algorithm + " --no-plots --agent-log-level info --pace 4 --out " +
                                run.string() + " --fault-plan " + plan.string() + " --domain " +
-                               std::to_string(test::private_domain(40 + (algorithm[5] == '_'))));
+                               std::to_string(test::private_domain(40 + (algorithm[5] == '_'))) +
+                               (compare ? " --compare-to " + clean.string() : std::string()));
     ASSERT_EQ(r.status, 0) << r.output;
     const auto s = load_json(run / "summary.json");
     ASSERT_TRUE(s.contains("fault_plan"));
@@ -223,6 +232,37 @@ TEST(FaultPlans, KilledAgentRestartsAndRejoins) {
     const auto t2 = load_json(run / "agent_2" / "traffic.json");
     EXPECT_GE(t2.at("resumed_from_step").get<long>(), 100);
     check_rejoin(run, scenario, 2, (std::string(algorithm) + " SIGKILL + restart of agent 2").c_str());
+    if (compare) {
+      // --compare-to against this test's own reading of both runs' state.csv: the largest position difference
+      // and the first step that differs, robot by robot. Robot 1 measures robot 2 in this window, so it
+      // differs from the clean run from the step the team lost robot 2 on; robot 3 is not measured before
+      // 90 s and stays equal to the clean run.
+      ASSERT_TRUE(s.contains("compare_to")) << s.dump();
+      const auto& c = s.at("compare_to");
+      ASSERT_FALSE(c.contains("error")) << c.dump();
+      for (int id : {1, 2, 3}) {
+        const auto mine = test::read_state(run / ("agent_" + std::to_string(id)) / "state.csv", 3);
+        const auto ref = test::read_state(clean / ("agent_" + std::to_string(id)) / "state.csv", 3);
+        ASSERT_EQ(mine.size(), ref.size());
+        double pos = 0;
+        long first = -1;
+        for (std::size_t k = 0; k < mine.size(); ++k) {
+          pos = std::max(pos, (mine[k].x.head<2>() - ref[k].x.head<2>()).norm());
+          if (first < 0 && std::max(test::rel(mine[k].x, ref[k].x), test::rel(mine[k].P, ref[k].P)) > 1e-12) {
+            first = mine[k].step;
+          }
+        }
+        const auto& m = c.at("robots").at(std::to_string(id));
+        EXPECT_NEAR(m.at("max_position_difference_m").get<double>(), pos, 1e-12) << "robot " << id;
+        EXPECT_EQ(m.at("first_step_differing").get<long>(), first) << "robot " << id;
+        EXPECT_EQ(m.at("steps_compared").get<long>(), static_cast<long>(mine.size())) << "robot " << id;
+      }
+      EXPECT_EQ(c.at("robots").at("1").at("first_step_differing").get<long>(), membership_step(run, 1, 2, "lost"));
+      EXPECT_EQ(c.at("robots").at("3").at("first_step_differing").get<long>(), -1);
+      EXPECT_GT(c.at("max_position_difference_m").get<double>(), 0.0);
+      std::printf("[figure] imdcl restart vs the clean run: max position difference %.3f m\n",
+                  c.at("max_position_difference_m").get<double>());
+    }
   }
 }
 
