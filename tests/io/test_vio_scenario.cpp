@@ -112,6 +112,7 @@ TEST(VioScenario, ErrorsNameFileLineAndKey) {
       {14, "  sigma: {ext_theta_deg: 0}", ":14: initial.sigma.ext_theta_deg: expected a finite number > 0"},
       {3, "seeds: 3", ":3: seeds: unknown key 'seeds'"},
       {1, "name: [a", "invalid YAML"},
+      {3, "seed: 3\x01", ":3: column 8: "},  // a control byte (the planar scenarios' check)
   };
   for (const auto& c : cases) {
     const std::string file = d.write("bad.yaml", replace_line(kBase, c.line, c.with));

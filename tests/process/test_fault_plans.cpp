@@ -19,6 +19,7 @@
 #include "coopnav/estimation/centralized_ekf.hpp"
 #include "coopnav/models/measurement_models.hpp"
 #include "process_test_support.hpp"
+#include "../support/membership_reference.hpp"
 
 using namespace coopnav;
 namespace fs = std::filesystem;
@@ -76,33 +77,18 @@ long membership_step(const fs::path& run, int observer, int robot, const std::st
   return -1;
 }
 
-/// Independent reference: centralized EKF over the same streams; robot j removed at k_lost (before that
-/// step's updates) and added back at k_admit with its own estimate of step k_admit - 1 (state.csv) and zero
-/// cross-covariance. Measurements involving a robot outside the filter are not used (as the team does).
+/// Independent reference (tests/support/membership_reference.hpp): centralized EKF over the same streams; robot j
+/// removed at k_lost and added back at k_admit with its own estimate of step k_admit - 1 (state.csv).
 std::map<int, std::vector<test::StateRow>> reference(const protocol::RunInput& in, int j, long k_lost, long k_admit,
                                                      const std::vector<test::StateRow>& rows_j) {
-  estimation::CentralizedEkf ekf(in.robots, 0, 0.0, in.team.gate);
+  const auto ref = test::membership_reference(in, j, k_lost, k_admit, [&](long k) {
+    const auto& row = rows_j.at(static_cast<std::size_t>(k));
+    EXPECT_EQ(row.step, k);
+    return test::ReferenceRow{row.step, row.t, row.x, row.P};
+  });
   std::map<int, std::vector<test::StateRow>> out;
-  for (const auto& r : in.robots) out[r.id].push_back({0.0, 0, r.x0, r.P0});
-  for (const auto& st : in.steps) {
-    const long k = st.step;
-    if (k == k_lost) ekf.remove_robot(j);
-    if (k == k_admit) {
-      const auto& row = rows_j.at(static_cast<std::size_t>(k_admit - 1));
-      EXPECT_EQ(row.step, k_admit - 1);
-      for (const auto& r : in.robots) {
-        if (r.id == j) ekf.add_robot({j, r.motion, row.x, row.P}, row.step, row.t);
-      }
-    }
-    for (const auto& u : st.odometry) {
-      if (ekf.has_robot(u.robot)) ekf.propagate(u);
-    }
-    std::vector<models::MeasurementSample> zs;
-    for (const auto& z : st.measurements) {
-      if (ekf.has_robot(z.observer) && (!models::is_relative(z.kind) || ekf.has_robot(z.target))) zs.push_back(z);
-    }
-    ekf.update(zs);
-    for (int id : ekf.robots()) out[id].push_back({st.odometry.front().t, k, ekf.x(id), ekf.P(id)});
+  for (const auto& [id, rows] : ref) {
+    for (const auto& [k, r] : rows) out[id].push_back({r.t, r.step, r.x, r.P});
   }
   return out;
 }

@@ -7,10 +7,9 @@
 #include <algorithm>
 #include <random>
 
-#include "coopnav/estimation/centralized_ekf.hpp"
 #include "coopnav/io/scenario.hpp"
-#include "coopnav/models/measurement_models.hpp"
 #include "coopnav/protocol/team_runner.hpp"
+#include "../support/membership_reference.hpp"
 
 using namespace coopnav;
 
@@ -20,44 +19,18 @@ sim::Simulator scenario(const std::string& name) {
   return sim::Simulator(io::load_scenario(std::string(COOPNAV_SOURCE_DIR) + "/configs/scenarios/" + name));
 }
 
-double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
-}
+using test::rel_dev;
+using Tracks = std::map<int, std::map<long, test::ReferenceRow>>;  // robot -> step -> estimate
 
-using Tracks = std::map<int, std::map<long, protocol::StepEstimate>>;  // robot -> step -> estimate
-
-/// Centralized EKF over the run's streams, robot `out` removed at step k_lost (before its updates) and put
-/// back at k_admit with its own estimate of step k_admit - 1 (`own`) and zero cross-covariance; measurements
-/// involving a robot outside the filter are not used, as the team does. out = 0: the plain filter.
+/// The centralized EKF with robot `out` dropped at k_lost and admitted again at k_admit with its own estimate
+/// (tests/support/membership_reference.hpp); out = 0: the plain filter.
 Tracks reference(const protocol::RunInput& in, int out = 0, long k_lost = -1, long k_admit = -1,
                  const protocol::RobotTrack* own = nullptr) {
-  estimation::CentralizedEkf ekf(in.robots, 0, 0.0, in.team.gate);
-  Tracks t;
-  for (const auto& r : in.robots) t[r.id][0] = {0, 0.0, r.x0, r.P0};
-  for (const auto& st : in.steps) {
-    const long k = st.step;
-    for (int id : ekf.robots()) {
-      if (!in.in_team(id, k)) ekf.remove_robot(id);
-    }
-    if (out && k == k_lost) ekf.remove_robot(out);
-    if (out && k == k_admit) {
-      const auto& e = own->estimates.at(static_cast<std::size_t>(k_admit - 1));
-      EXPECT_EQ(e.step, k_admit - 1);
-      for (const auto& r : in.robots) {
-        if (r.id == out) ekf.add_robot({out, r.motion, e.x, e.P}, e.step, e.t);
-      }
-    }
-    for (const auto& u : st.odometry) {
-      if (ekf.has_robot(u.robot)) ekf.propagate(u);
-    }
-    std::vector<models::MeasurementSample> zs;
-    for (const auto& z : st.measurements) {
-      if (ekf.has_robot(z.observer) && (!models::is_relative(z.kind) || ekf.has_robot(z.target))) zs.push_back(z);
-    }
-    ekf.update(zs);
-    for (int id : ekf.robots()) t[id][k] = {k, st.t, ekf.x(id), ekf.P(id)};
-  }
-  return t;
+  return test::membership_reference(in, out, k_lost, k_admit, [&](long k) {
+    const auto& e = own->estimates.at(static_cast<std::size_t>(k));
+    EXPECT_EQ(e.step, k);
+    return test::ReferenceRow{e.step, e.t, e.x, e.P};
+  });
 }
 
 struct Deviation {
@@ -77,7 +50,7 @@ Deviation compare(const protocol::TeamRunResult& got, const Tracks& ref, long fr
         ADD_FAILURE() << "robot " << id << ": no reference for step " << e.step;
         continue;
       }
-      d.worst = std::max({d.worst, rel(e.x, it->second.x), rel(e.P, it->second.P)});
+      d.worst = std::max({d.worst, rel_dev(e.x, it->second.x), rel_dev(e.P, it->second.P)});
       ++d.rows;
     }
   }
@@ -112,7 +85,7 @@ TEST_P(BestEffortLoss, RepairedTeamEqualsTheLossFreeFilter) {
   Tracks ref;
   if (algorithm == protocol::Algorithm::Ci) {
     for (const auto& [id, t] : protocol::run_team_in_process(input, algorithm).robots) {
-      for (const auto& e : t.estimates) ref[id][e.step] = e;
+      for (const auto& e : t.estimates) ref[id][e.step] = {e.step, e.t, e.x, e.P};
     }
   } else {
     ref = reference(input);

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <set>
 
+#include "coopnav/io/yaml_errors.hpp"
 #include "yaml_field.hpp"
 
 namespace coopnav::io {
@@ -181,6 +182,7 @@ bool is_vio_scenario(const std::string& path) {
 }
 
 VioScenario parse_vio_scenario(const std::string& yaml_text, const std::string& file_name, const std::string& base_dir) {
+  check_yaml_characters(yaml_text, file_name);  // control bytes, bad UTF-8: as for the planar scenarios
   return VioParser(load_yaml(yaml_text, file_name), file_name, base_dir).parse();
 }
 
