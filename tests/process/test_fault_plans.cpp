@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <regex>
 
@@ -115,6 +116,22 @@ Comparison compare(const std::vector<test::StateRow>& got, const std::vector<tes
     ++c.rows;
   }
   return c;
+}
+
+/// Largest relative deviation of every agent's state.csv in `run` from the loss-free in-process IMDCL run;
+/// a missing or short file is a failure (and +inf).
+double max_dev_from_loss_free_imdcl(const fs::path& run, const sim::Simulator& sim) {
+  const auto clean = protocol::run_team_in_process(sim, protocol::Algorithm::Imdcl, 0, protocol::team_config(sim));
+  double worst = 0;
+  for (const auto& [id, track] : clean.robots) {
+    const auto rows = test::read_state(run / ("agent_" + std::to_string(id)) / "state.csv", 3);
+    EXPECT_EQ(rows.size(), track.estimates.size()) << "robot " << id;
+    if (rows.size() != track.estimates.size()) return std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      worst = std::max({worst, test::rel(rows[k].x, track.estimates[k].x), test::rel(rows[k].P, track.estimates[k].P)});
+    }
+  }
+  return worst;
 }
 
 bool netns_available(std::string* why) {
@@ -296,15 +313,7 @@ TEST(FaultPlans, ReliableQosUnderNftablesLossEqualsLossFree) {
                              " --fault-plan " + plan.string() + " --netns " + guard.prefix);
   ASSERT_EQ(r.status, 0) << r.output;
   const sim::Simulator sim(io::load_scenario(scenario.string()));
-  const auto clean = protocol::run_team_in_process(sim, protocol::Algorithm::Imdcl, 0, protocol::team_config(sim));
-  double worst = 0;
-  for (const auto& [id, track] : clean.robots) {
-    const auto rows = test::read_state(run / ("agent_" + std::to_string(id)) / "state.csv", 3);
-    ASSERT_EQ(rows.size(), track.estimates.size());
-    for (std::size_t k = 0; k < rows.size(); ++k) {
-      worst = std::max({worst, test::rel(rows[k].x, track.estimates[k].x), test::rel(rows[k].P, track.estimates[k].P)});
-    }
-  }
+  const double worst = max_dev_from_loss_free_imdcl(run, sim);
   EXPECT_LE(worst, 1e-9);
   const auto s = load_json(run / "summary.json");
   std::printf("[figure] imdcl, 30 %% nftables loss on every link, reliable QoS: all %ld steps equal to the loss-free "
@@ -337,15 +346,7 @@ TEST(FaultPlans, BandwidthCapKeepsReliableRunsExact) {
   EXPECT_TRUE(log[0].at("ok").get<bool>()) << log[0].dump();
   EXPECT_NE(log[0].dump().find("tbf rate 256kbit"), std::string::npos) << log[0].dump();
   const sim::Simulator sim(io::load_scenario(scenario.string()));
-  const auto clean = protocol::run_team_in_process(sim, protocol::Algorithm::Imdcl, 0, protocol::team_config(sim));
-  double worst = 0;
-  for (const auto& [id, track] : clean.robots) {
-    const auto rows = test::read_state(run / ("agent_" + std::to_string(id)) / "state.csv", 3);
-    ASSERT_EQ(rows.size(), track.estimates.size());
-    for (std::size_t k = 0; k < rows.size(); ++k) {
-      worst = std::max({worst, test::rel(rows[k].x, track.estimates[k].x), test::rel(rows[k].P, track.estimates[k].P)});
-    }
-  }
+  const double worst = max_dev_from_loss_free_imdcl(run, sim);
   EXPECT_LE(worst, 1e-9);
   // Reliable QoS under a cap: every update sample published reached every agent.
   ASSERT_TRUE(s.at("delivery").contains("coopnav/UpdateMessage")) << s.at("delivery").dump();
