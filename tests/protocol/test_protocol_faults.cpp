@@ -184,6 +184,78 @@ TEST_P(MembershipAgreement, FalseLossSeenByTheLeaderDropsTheRobotForEveryone) {
               after.rows);
 }
 
+TEST_P(MembershipAgreement, StaleCopiesFromBeforeAHealedPartitionChangeNothing) {
+  // FaultPlans.PartitionedAgentRejoinsAfterTheHeal failed 1 run in 2 over DDS; this replays its cause in
+  // process. Robot 2 is cut off at step 100: every delivery to or from it is held, as reliable QoS holds them.
+  // The team asks 2 for its Heartbeat (RepairRequest). Robot 2 suspects robot 1 first, so in its own view it
+  // leads and lists 1 as removed in its Heartbeat of step 100; then it suspects 3 and waits to be admitted.
+  // The team drops 2. At the heal (step 140) everything held is delivered but the team's old RepairRequests,
+  // which reach 2 one step later, while it already knows it is admitted; what 2 sends then reaches the team
+  // after the team admitted it (the order seen over DDS). Before the fix, 2 answered from its cache with that
+  // Heartbeat, newly sequenced, and the team took its "removed" list: robot 1 was dropped after the heal.
+  const auto sim = scenario("kia_fig3.yaml");
+  auto input = protocol::simulated_run(sim, 1);
+  input.team = protocol::team_config(sim);
+  const long cut = 100, heal = 140;
+  protocol::InProcessFaults faults;
+  faults.max_repair_rounds = 2;
+  std::size_t held_at_heal = 0, repairs_to_2 = 0;
+  faults.after_delivery = [&](long k, transport::InProcessNetwork& net,
+                              const std::map<int, protocol::AgentNode*>& nodes) {
+    const auto repair_to_2 = [](int, int to, std::string_view topic) {
+      return to == 2 && topic == transport::topic_info<msg::RepairRequest>().name;
+    };
+    if (k == cut - 1) net.set_hold_filter([](int from, int to, std::string_view) { return from == 2 || to == 2; });
+    if (k == cut) {  // the liveliness losses of the cut, robot 2 losing the lower id first
+      nodes.at(2)->peer_lost(1);
+      nodes.at(2)->peer_lost(3);
+      nodes.at(1)->peer_lost(2);
+      nodes.at(3)->peer_lost(2);
+    }
+    if (k == heal) {
+      held_at_heal = net.held();
+      net.release_held([&](int f, int t, std::string_view topic) { return !repair_to_2(f, t, topic); });
+      repairs_to_2 = net.held();
+      net.set_hold_filter(repair_to_2);
+    }
+    if (k == heal + 1) {
+      net.set_hold_filter([](int from, int, std::string_view) { return from == 2; });
+      net.release_held(repair_to_2);
+    }
+    if (k == heal + 2) {
+      net.set_hold_filter({});
+      net.release_held();
+    }
+  };
+  const auto got = protocol::run_team_in_process(input, GetParam(), faults);
+  ASSERT_GT(held_at_heal, 0u);
+  ASSERT_GT(repairs_to_2, 0u) << "the team never asked robot 2 for its Heartbeat of the cut";
+  EXPECT_EQ(event_step(got, 1, 2, "lost"), cut);
+  EXPECT_EQ(event_step(got, 3, 2, "lost"), cut);
+  EXPECT_EQ(event_step(got, 2, 2, "cut_off"), cut);
+  const long k_admit = event_step(got, 1, 2, "admitted");
+  ASSERT_EQ(k_admit, heal + 2) << "the replay's timing assumes the admission one step after the heal's request";
+  EXPECT_EQ(event_step(got, 3, 2, "admitted"), k_admit);
+  EXPECT_EQ(event_step(got, 2, 2, "admitted"), k_admit);
+  // Nothing else: no robot but 2 ever left the team.
+  for (const auto& [id, events] : got.membership) {
+    for (const auto& e : events) EXPECT_EQ(e.robot, 2) << "agent " << id << ": " << e.event << " of robot " << e.robot << " at step " << e.step;
+  }
+  const auto ref = reference(input, 2, cut, k_admit, &got.robots.at(2));
+  const auto before = compare(got, ref, 0, cut);
+  const auto meanwhile = compare(got, ref, cut, k_admit, 2);
+  const auto after = compare(got, ref, k_admit, 1 << 30);
+  EXPECT_LE(before.worst, 1e-9);
+  EXPECT_LE(meanwhile.worst, 1e-9);
+  EXPECT_LE(after.worst, 1e-9);
+  EXPECT_GT(after.rows, 2000u);
+  std::printf("[figure] %s, partition of robot 2 at steps %ld-%ld, its old RepairRequests and answers delivered "
+              "after its admission (%zu held at the heal): admitted at %ld, no other membership change; max rel dev "
+              "from the centralized EKF with that membership: before %.1e, meanwhile %.1e, after %.1e (%zu rows)\n",
+              protocol::to_string(GetParam()), cut, heal, held_at_heal, k_admit, before.worst, meanwhile.worst,
+              after.worst, after.rows);
+}
+
 INSTANTIATE_TEST_SUITE_P(Algorithms, MembershipAgreement,
                          ::testing::Values(protocol::Algorithm::Imdcl, protocol::Algorithm::ImdclAlt),
                          [](const auto& info) { return std::string(protocol::to_string(info.param)); });

@@ -383,13 +383,16 @@ private:
                         h.step() + 1, step_);
         }
       }
+    } else if (of_an_earlier_membership(from, static_cast<long>(h.step()))) {
+      // Sent for a step before the sender's admission or before ours: a copy delayed by a partition, or sent
+      // again by a repair, of a membership that no longer exists. Its removals, admissions or request would
+      // change today's team (a partition's stale "removed" once dropped the leader after the heal).
+      return;
     } else if (request) {
       // A healed partition or a restart. A sender we still count as live has lost its place (a new
-      // incarnation, or it found itself cut off): drop it first - unless the request is older than its
-      // admission (sent before it learnt it was admitted).
+      // incarnation, or it found itself cut off): drop it first.
       if (h.done()) return;
       if (live_.count(from)) {
-        if (auto it = member_since_.find(from); it != member_since_.end() && h.step() < it->second) return;
         peer_lost(from);
         if (joining_) return;
       }
@@ -414,6 +417,14 @@ private:
     }
     if (!h.removed().empty() && live_.count(from)) on_removals(from, static_cast<long>(h.step()), h.removed());
     if (!joining_) advance();
+  }
+
+  /// A message of `from` for step k belongs to a membership before the current one: k is before the step
+  /// `from` was admitted from (as this node saw it), or before the step this node itself was admitted from.
+  bool of_an_earlier_membership(int from, long k) const {
+    if (k < member_from_) return true;
+    const auto it = member_since_.find(from);
+    return it != member_since_.end() && k < it->second;
   }
 
   /// The removals a member announced for step k (its view as the team's leader).
@@ -492,6 +503,9 @@ private:
 
   // --- repair (best-effort QoS) ---
   void on_repair(const msg::RepairRequest& r) {
+    // A joiner answers nothing: what it sent belongs to the membership it lost (a Heartbeat of its cut-off
+    // step may name the robots it suspected as removed). The team asked before the cut; it has moved on.
+    if (joining_) return;
     const long k = static_cast<long>(r.step());
     const int robot = static_cast<int>(r.robot());
     // A robot this node dropped at k: its Heartbeat of k says so (the asker may have missed it).
@@ -647,7 +661,8 @@ private:
   }
 
   void advance() {
-    if (!started_) return;
+    // A joiner dead-reckons: it applies no slot and answers no landmark request of a team it is not in.
+    if (!started_ || joining_) return;
     if (!slots_known_) compute_slots();
     if (!slots_known_) return;
     while (next_order_ < total_slots_) {
@@ -733,6 +748,10 @@ private:
     snapshot_.reset();
     max_seen_step_ = -1;
     membership_.push_back({step_, id_, "cut_off"});
+    // What it sent as a member is no longer anyone's to ask for (see on_repair).
+    sent_heartbeats_.clear();
+    sent_slots_.clear();
+    sent_landmarks_.clear();
     slots_.clear();
     requests_.clear();
     join_requests_.clear();

@@ -212,6 +212,12 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, co
       ++result.repair_rounds;
       network.run_until_idle();
     }
+    if (faults.after_delivery) {
+      std::map<int, AgentNode*> nodes;
+      for (auto& [id, m] : members) nodes[id] = m.node.get();
+      faults.after_delivery(step.step, network, nodes);
+      network.run_until_idle();
+    }
     for (auto& [id, m] : members) {
       // A robot cut off from the team dead-reckons and waits to be admitted again, in step with the team.
       if (!m.node->step_done() && !m.node->joining()) {

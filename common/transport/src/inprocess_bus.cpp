@@ -30,6 +30,7 @@ std::unique_ptr<InProcessBus> InProcessNetwork::join(int label) {
 
 void InProcessNetwork::leave(InProcessBus* endpoint) {
   endpoints_.erase(std::remove(endpoints_.begin(), endpoints_.end(), endpoint), endpoints_.end());
+  held_.erase(std::remove_if(held_.begin(), held_.end(), [&](const Held& h) { return h.to == endpoint; }), held_.end());
 }
 
 std::size_t InProcessNetwork::run_until_idle() {
@@ -60,8 +61,26 @@ void InProcessNetwork::deliver(InProcessBus* from, const TopicInfo& topic, const
       continue;
     }
     if (!copy) copy = topic.copy(sample);
+    if (hold_ && to != from && hold_(from->label_, to->label_, topic.name)) {
+      held_.push_back({from->label_, to, &topic, copy, bytes});
+      continue;
+    }
     to->inbox_.push_back({&topic, copy, bytes});
   }
+}
+
+std::size_t InProcessNetwork::release_held(const DropFilter& which) {
+  std::size_t released = 0;
+  for (auto it = held_.begin(); it != held_.end();) {
+    if (which && !which(it->from_label, it->to->label_, it->topic->name)) {
+      ++it;
+      continue;
+    }
+    it->to->inbox_.push_back({it->topic, it->sample, it->bytes});
+    ++released;
+    it = held_.erase(it);
+  }
+  return released;
 }
 
 InProcessBus::~InProcessBus() { network_.leave(this); }

@@ -48,6 +48,11 @@ struct InProcessFaults {
   std::multimap<long, std::pair<int, int>> false_losses;
   /// While some agent has not finished a step, rounds of request_repair() on every unfinished agent.
   int max_repair_rounds = 0;
+  /// Called at every step after the deliveries and the repair rounds, before the step must be complete: a
+  /// test may hold or release deliveries (a partition and its heal) and report liveliness losses to the
+  /// nodes (by robot id); the network then runs until idle again.
+  std::function<void(long step, transport::InProcessNetwork& network, const std::map<int, AgentNode*>& nodes)>
+      after_delivery;
 };
 
 struct TeamRunResult {

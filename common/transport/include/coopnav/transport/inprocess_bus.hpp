@@ -29,6 +29,13 @@ public:
   using DropFilter = std::function<bool(int from_label, int to_label, std::string_view topic)>;
   void set_drop_filter(DropFilter filter) { drop_ = std::move(filter); }
   std::size_t dropped() const { return dropped_; }
+  /// Delay instead of loss (a partition under reliable QoS): a delivery for which `hold` is true is kept
+  /// aside, in order, until release_held() lets it through. The same signature as the drop filter.
+  void set_hold_filter(DropFilter hold) { hold_ = std::move(hold); }
+  /// Delivers the held samples for which `which` is true (all when empty), in the order they were sent;
+  /// the others stay held. Returns how many it released.
+  std::size_t release_held(const DropFilter& which = {});
+  std::size_t held() const { return held_.size(); }
   /// Polls every endpoint, repeatedly, until no inbox holds a sample. Returns samples delivered.
   std::size_t run_until_idle();
   std::size_t endpoint_count() const { return endpoints_.size(); }
@@ -38,8 +45,16 @@ private:
   void leave(InProcessBus* endpoint);
   void deliver(InProcessBus* from, const TopicInfo& topic, const void* sample);
   std::vector<InProcessBus*> endpoints_;
-  DropFilter drop_;
+  DropFilter drop_, hold_;
   std::size_t dropped_ = 0;
+  struct Held {
+    int from_label;
+    InProcessBus* to;
+    const TopicInfo* topic;
+    std::shared_ptr<const void> sample;
+    std::size_t bytes;
+  };
+  std::deque<Held> held_;
 };
 
 class InProcessBus final : public Bus {
