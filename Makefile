@@ -26,9 +26,13 @@ demo: build
 bench: build
 	@bash deploy/bench.sh $(BUILD)
 
-# Debug build with address and undefined-behaviour sanitizers, then the tests.
+# Debug build with address and undefined-behaviour sanitizers, then the tests (agent processes inherit the
+# options). new_delete_type_mismatch=0: one defect inside Debian's libfastrtps 2.9.1, not in coopnav: deleting
+# a participant frees a StatisticsReaderImpl through RTPSReader::~RTPSReader with the base's size. Every other
+# ASan check stays on; UBSan findings stop the test (halt_on_error) instead of scrolling past.
+SANITIZE_ENV = ASAN_OPTIONS=new_delete_type_mismatch=0:detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 sanitize:
-	@$(MAKE) test BUILD=build-sanitize TYPE=Sanitize
+	@$(SANITIZE_ENV) $(MAKE) test BUILD=build-sanitize TYPE=Sanitize
 
 # libFuzzer targets (clang, own build dir build-fuzz): FUZZ_TIME seconds per target. `make test` runs 20 s each.
 FUZZ_TIME ?= 600
