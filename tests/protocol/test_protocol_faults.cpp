@@ -72,6 +72,22 @@ long event_step(const protocol::TeamRunResult& r, int observer, int robot, const
   return -1;
 }
 
+/// The team against the centralized EKF with robot `out` dropped at k_lost and admitted at k_admit: before the
+/// loss, the rest of the team meanwhile, everyone after; each phase within 1e-9, and more than `min_after` rows.
+struct Phases {
+  Deviation before, meanwhile, after;
+};
+Phases expect_equal_to_membership_reference(const protocol::TeamRunResult& got, const protocol::RunInput& input,
+                                            int out, long k_lost, long k_admit, std::size_t min_after) {
+  const auto ref = reference(input, out, k_lost, k_admit, &got.robots.at(out));
+  Phases p{compare(got, ref, 0, k_lost), compare(got, ref, k_lost, k_admit, out), compare(got, ref, k_admit, 1 << 30)};
+  EXPECT_LE(p.before.worst, 1e-9) << "before the loss";
+  EXPECT_LE(p.meanwhile.worst, 1e-9) << "the rest of the team while robot " << out << " was out";
+  EXPECT_LE(p.after.worst, 1e-9) << "after the admission";
+  EXPECT_GT(p.after.rows, min_after);
+  return p;
+}
+
 }  // namespace
 
 class BestEffortLoss : public ::testing::TestWithParam<protocol::Algorithm> {};
@@ -169,14 +185,7 @@ TEST_P(MembershipAgreement, FalseLossSeenByTheLeaderDropsTheRobotForEveryone) {
   }
   EXPECT_EQ(event_step(got, 5, 5, "cut_off"), k_lost);
   EXPECT_EQ(event_step(got, 5, 5, "admitted"), k_admit);
-  const auto ref = reference(input, 5, k_lost, k_admit, &got.robots.at(5));
-  const auto before = compare(got, ref, 0, k_lost);
-  const auto meanwhile = compare(got, ref, k_lost, k_admit, 5);
-  const auto after = compare(got, ref, k_admit, 1 << 30);
-  EXPECT_LE(before.worst, 1e-9);
-  EXPECT_LE(meanwhile.worst, 1e-9);
-  EXPECT_LE(after.worst, 1e-9);
-  EXPECT_GT(after.rows, 2000u);
+  const auto [before, meanwhile, after] = expect_equal_to_membership_reference(got, input, 5, k_lost, k_admit, 2000);
   std::printf("[figure] %s, false liveliness loss of 5 seen by the leader at step 100: all 8 agents drop it at "
               "step %ld and admit it at %ld; max rel dev from the centralized EKF with that membership: before "
               "%.1e, meanwhile %.1e, after %.1e (%zu rows)\n",
@@ -185,7 +194,7 @@ TEST_P(MembershipAgreement, FalseLossSeenByTheLeaderDropsTheRobotForEveryone) {
 }
 
 TEST_P(MembershipAgreement, StaleCopiesFromBeforeAHealedPartitionChangeNothing) {
-  // FaultPlans.PartitionedAgentRejoinsAfterTheHeal failed 1 run in 2 over DDS; this replays its cause in
+  // FaultPlans.PartitionedAgentRejoinsAfterTheHeal failed 3 runs in 10 over DDS; this replays its cause in
   // process. Robot 2 is cut off at step 100: every delivery to or from it is held, as reliable QoS holds them.
   // The team asks 2 for its Heartbeat (RepairRequest). Robot 2 suspects robot 1 first, so in its own view it
   // leads and lists 1 as removed in its Heartbeat of step 100; then it suspects 3 and waits to be admitted.
@@ -241,14 +250,7 @@ TEST_P(MembershipAgreement, StaleCopiesFromBeforeAHealedPartitionChangeNothing) 
   for (const auto& [id, events] : got.membership) {
     for (const auto& e : events) EXPECT_EQ(e.robot, 2) << "agent " << id << ": " << e.event << " of robot " << e.robot << " at step " << e.step;
   }
-  const auto ref = reference(input, 2, cut, k_admit, &got.robots.at(2));
-  const auto before = compare(got, ref, 0, cut);
-  const auto meanwhile = compare(got, ref, cut, k_admit, 2);
-  const auto after = compare(got, ref, k_admit, 1 << 30);
-  EXPECT_LE(before.worst, 1e-9);
-  EXPECT_LE(meanwhile.worst, 1e-9);
-  EXPECT_LE(after.worst, 1e-9);
-  EXPECT_GT(after.rows, 2000u);
+  const auto [before, meanwhile, after] = expect_equal_to_membership_reference(got, input, 2, cut, k_admit, 2000);
   std::printf("[figure] %s, partition of robot 2 at steps %ld-%ld, its old RepairRequests and answers delivered "
               "after its admission (%zu held at the heal): admitted at %ld, no other membership change; max rel dev "
               "from the centralized EKF with that membership: before %.1e, meanwhile %.1e, after %.1e (%zu rows)\n",
