@@ -100,7 +100,8 @@ governance() {
 XML
 }
 
-# permissions SUBJECT NAME PUBLISH_TOPICS...: one grant; everything not allowed is denied
+# permissions SUBJECT NAME PUBLISH_TOPICS...: one grant; everything not allowed is denied. Every partition is
+# allowed: each run's team is a partition of its own (--team); without the element only the empty one would be.
 permissions() {
   local subject=$1 name=$2; shift 2
   local pub=""
@@ -115,8 +116,8 @@ permissions() {
       <validity><not_before>2020-01-01T00:00:00</not_before><not_after>2099-01-01T00:00:00</not_after></validity>
       <allow_rule>
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
-        <publish><topics>$pub</topics></publish>
-        <subscribe><topics><topic>coopnav/*</topic></topics></subscribe>
+        <publish><topics>$pub</topics><partitions><partition>*</partition></partitions></publish>
+        <subscribe><topics><topic>coopnav/*</topic></topics><partitions><partition>*</partition></partitions></subscribe>
       </allow_rule>
       <default>DENY</default>
     </grant>

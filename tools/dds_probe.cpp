@@ -20,12 +20,14 @@ int main(int argc, char** argv) {
   CLI::App app{"coopnav-dds-probe: many-process DDS discovery and reliable-delivery check"};
   std::string qos = transport::default_profiles_file() + ":default";
   int id = 1, team = 2, samples = 20, domain = 0;
+  std::string team_name;
   double timeout_s = 60;
   app.add_option("--qos", qos, "QoS profiles FILE[:PROFILE]");
   app.add_option("--id", id, "this participant's id (1..team)")->required()->check(CLI::Range(1, 119));
   app.add_option("--team", team, "number of participants")->required()->check(CLI::Range(1, 119));
   app.add_option("--samples", samples, "reliable samples each participant publishes")->check(CLI::Range(1, 100000));
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--team-name", team_name, "DDS partition of the participants (DdsConfig::team; default: none)");
   app.add_option("--timeout", timeout_s, "give up after this many seconds");
   CLI11_PARSE(app, argc, argv);
   if (std::getenv("COOPNAV_DEBUG")) spdlog::set_level(spdlog::level::debug);
@@ -33,6 +35,7 @@ int main(int argc, char** argv) {
   try {
     auto config = transport::parse_qos_argument(qos);
     config.domain_id = domain;
+    config.team = team_name;
     config.participant_id = id;
     config.participant_name = "coopnav-dds-probe-" + std::to_string(id);
     transport::DdsBus bus(config);

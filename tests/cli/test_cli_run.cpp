@@ -12,6 +12,7 @@
 #include <string>
 
 #include "cli_test_support.hpp"
+#include "../support/test_dir.hpp"
 
 namespace {
 
@@ -23,8 +24,8 @@ std::string domain(int offset) { return std::to_string(100 + (static_cast<int>(:
 }  // namespace
 
 TEST(CliRun, RunsAgentProcessesAndWritesTheSummary) {
-  const fs::path out = fs::path(::testing::TempDir()) / "cli_run";
-  fs::remove_all(out);
+  const coopnav::test::TestDir out_dir("cli_run");
+  const fs::path& out = out_dir;
   const auto r = run("run " + scenario("random_8robots.yaml") + " --algorithms imdcl,centralized --no-plots --out " +
                      out.string() + " --domain " + domain(1));
   ASSERT_EQ(r.status, 0) << r.output;
@@ -51,7 +52,8 @@ TEST(CliRun, RunsAgentProcessesAndWritesTheSummary) {
 }
 
 TEST(CliRun, AFailingProcessFailsTheCommand) {
-  const fs::path out = fs::path(::testing::TempDir()) / "cli_run_fail";
+  const coopnav::test::TestDir out_dir("cli_run_fail");
+  const fs::path& out = out_dir;
   const auto r = run("run " + scenario("kia_fig3.yaml") + " --algorithm imdcl --no-plots --out " + out.string() +
                      " --qos " + COOPNAV_SOURCE_DIR + "/configs/qos/profiles.xml:no_such_profile --domain " + domain(2));
   EXPECT_NE(r.status, 0) << r.output;
@@ -62,7 +64,8 @@ TEST(CliRun, AFailingProcessFailsTheCommand) {
 }
 
 TEST(CliRun, BrokenScenarioIsRefusedUpFront) {
-  const fs::path bad = fs::path(::testing::TempDir()) / "broken.yaml";
+  const coopnav::test::TestDir bad_dir("cli_broken");
+  const fs::path bad = bad_dir / "broken.yaml";
   std::ofstream(bad) << "name: x\nseed: 1\ndt: -0.1\nduration: 10\nrobots: []\n";
   const auto r = run("run " + bad.string() + " --no-plots");
   EXPECT_NE(r.status, 0);
@@ -71,8 +74,9 @@ TEST(CliRun, BrokenScenarioIsRefusedUpFront) {
 }
 
 TEST(CliRun, NaiveHasNoDistributedForm) {
+  const coopnav::test::TestDir naive_dir("cli_naive");
   const auto r = run("run " + scenario("kia_fig3.yaml") + " --algorithm naive --no-plots --out " +
-                     (fs::path(::testing::TempDir()) / "cli_naive").string());
+                     naive_dir.string());
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("coopnav mc"), std::string::npos) << r.output;
 }
@@ -82,8 +86,8 @@ TEST(CliRun, NamespaceProfileInSeparateNetworkNamespacesEqualsInProcess) {
   if (std::system("ip netns add coopnav-probe-ns >/dev/null 2>&1 && ip netns del coopnav-probe-ns") != 0) {
     GTEST_SKIP() << "SKIPPED: this machine cannot create network namespaces";
   }
-  const fs::path out = fs::path(::testing::TempDir()) / "cli_run_netns";
-  fs::remove_all(out);
+  const coopnav::test::TestDir out_dir("cli_run_netns");
+  const fs::path& out = out_dir;
   const std::string prefix = "cnt" + std::to_string(::getpid() % 10000);
   // Every agent in its own namespace, UDP on its veth only, unicast peers: the namespace profile.
   auto r = run("run " + scenario("random_8robots.yaml") + " --algorithm imdcl --no-plots --netns " + prefix +
@@ -111,8 +115,8 @@ TEST(CliRun, MrclamDatasetOverDdsImdclEqualsCentralized) {
   const fs::path data = fs::path(env ? env : std::string(COOPNAV_SOURCE_DIR) + "/../shared/data") / "mrclam" /
                         "MRCLAM_Dataset6";
   if (!fs::exists(data / "Barcodes.dat")) GTEST_SKIP() << "SKIPPED: MRCLAM dataset 6 not found at " << data;
-  const fs::path out = fs::path(::testing::TempDir()) / "cli_run_mrclam";
-  fs::remove_all(out);
+  const coopnav::test::TestDir out_dir("cli_run_mrclam");
+  const fs::path& out = out_dir;
   // Five agent processes, each fed by its own robot's files; 20 s of the real run with landmarks.
   const auto r = run("run --dataset " + data.string() + " --window 200,20 --algorithms imdcl,centralized,dead_reckoning"
                      " --no-plots --out " + out.string() + " --domain " + domain(4));

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "cli_test_support.hpp"
+#include "../support/test_dir.hpp"
 
 namespace {
 
@@ -44,9 +45,8 @@ std::vector<std::string> estimate_columns(const fs::path& csv) {
 
 TEST(CliVio, MonteCarloAndProcessesAgree) {
   if (!have_data()) GTEST_SKIP() << "trajectory data absent (../shared/data/trajectories or COOPNAV_DATA_DIR)";
-  const fs::path mc = fs::path(::testing::TempDir()) / "cli_vio_mc", pr = fs::path(::testing::TempDir()) / "cli_vio_run";
-  fs::remove_all(mc);
-  fs::remove_all(pr);
+  const coopnav::test::TestDir mc_dir("cli_vio_mc"), pr_dir("cli_vio_run");
+  const fs::path &mc = mc_dir, &pr = pr_dir;
   const auto a = run("mc " + scenario("vio_ci.yaml") + " --runs 2 -j 2 --no-plots --save-run 0 --out " + mc.string());
   ASSERT_EQ(a.status, 0) << a.output;
   const auto s = load(mc / "summary.json");
@@ -100,7 +100,8 @@ TEST(CliVio, MonteCarloAndProcessesAgree) {
 }
 
 TEST(CliVio, BrokenScenarioIsRefusedWithFileLineAndKey) {
-  const fs::path f = fs::path(::testing::TempDir()) / "vio_bad.yaml";
+  const coopnav::test::TestDir f_dir("cli_vio_bad");
+  const fs::path f = f_dir / "vio_bad.yaml";
   std::ofstream(f) << "name: bad\ntype: vio\nseed: 1\ntrajectory: ./nothing.txt\nrobots:\n  - id: 1\n";
   for (const char* cmd : {"mc", "run"}) {
     const auto r = run(std::string(cmd) + " " + f.string() + (std::string(cmd) == "mc" ? " --runs 1" : "") + " --no-plots");

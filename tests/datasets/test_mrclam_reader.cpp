@@ -10,6 +10,7 @@
 
 #include "coopnav/datasets/mrclam.hpp"
 #include "mrclam_test_data.hpp"
+#include "../support/test_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace coopnav::datasets;
@@ -32,7 +33,10 @@ std::map<std::string, std::string> valid_files() {
   };
 }
 
-fs::path temp_root() { return fs::temp_directory_path() / ("coopnav_mrclam_test_" + std::to_string(::getpid())); }
+fs::path temp_root() {
+  static const fs::path root = coopnav::test::make_temp_dir("mrclam_reader");
+  return root;
+}
 
 /// Removes the temporary datasets when the program ends.
 class TempCleanup : public ::testing::Environment {

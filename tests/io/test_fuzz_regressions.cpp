@@ -8,6 +8,7 @@
 
 #include "coopnav/io/results.hpp"
 #include "coopnav/io/scenario.hpp"
+#include "../support/test_dir.hpp"
 
 using namespace coopnav;
 
@@ -64,7 +65,8 @@ TEST(ScenarioFuzzRegressions, ValidUtf8TabsAndCrlfAreAccepted) {
 
 // Second line of defence: JSON result files replace invalid UTF-8 instead of throwing after a whole run.
 TEST(ScenarioFuzzRegressions, JsonResultFilesTolerateInvalidUtf8) {
-  const auto path = std::filesystem::path(::testing::TempDir()) / "fuzz_regression_summary.json";
+  const test::TestDir dir("fuzz_regression");
+  const auto path = dir / "summary.json";
   nlohmann::json j;
   j["name"] = std::string("M\xfcnchen");
   ASSERT_NO_THROW(io::write_json_atomic(path, j));

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "coopnav/io/results.hpp"
+#include "../support/test_dir.hpp"
 
 using namespace coopnav;
 namespace fs = std::filesystem;
@@ -29,8 +30,8 @@ std::vector<double> numbers(const std::string& line, char sep) {
 }  // namespace
 
 TEST(Results, StateCsvRoundTripsExactly) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "results_exact";
-  fs::remove_all(dir);
+  const test::TestDir dir_dir("results_exact");
+  const fs::path& dir = dir_dir;
   Eigen::VectorXd x(3);
   x << 0.1, -1.0 / 3.0, M_PI;
   Eigen::MatrixXd P(3, 3);
@@ -63,8 +64,8 @@ TEST(Results, StateCsvRoundTripsExactly) {
 }
 
 TEST(Results, KilledWriterLeavesCompleteLines) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "results_kill";
-  fs::remove_all(dir);
+  const test::TestDir dir_dir("results_kill");
+  const fs::path& dir = dir_dir;
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
@@ -84,7 +85,8 @@ TEST(Results, KilledWriterLeavesCompleteLines) {
 }
 
 TEST(Results, SummaryIsWrittenAtomically) {
-  const fs::path p = fs::path(::testing::TempDir()) / "summary_atomic" / "summary.json";
+  const test::TestDir p_dir("summary_atomic");
+  const fs::path p = p_dir / "summary.json";
   io::write_json_atomic(p, {{"rmse", 0.25}, {"robots", {1, 2, 3}}});
   std::ifstream f(p);
   const auto j = nlohmann::json::parse(f);

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "coopnav/io/scenario.hpp"
+#include "../support/test_dir.hpp"
 
 using namespace coopnav;
 
@@ -161,8 +162,7 @@ TEST(ScenarioErrorsBase, BaseIsValid) {
 
 TEST_P(ScenarioErrors, MessageNamesFileLineKeyAndExpectation) {
   const BrokenCase& c = GetParam();
-  const auto dir = std::filesystem::temp_directory_path() / "coopnav_test_scenario_errors";
-  std::filesystem::create_directories(dir);
+  const test::TestDir dir("scenario_errors");
   const std::string path = (dir / (std::string("broken_") + c.name + ".yaml")).string();
   {
     std::ofstream out(path);

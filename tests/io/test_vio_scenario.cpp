@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "coopnav/io/vio_scenario.hpp"
+#include "../support/test_dir.hpp"
 
 using namespace coopnav;
 namespace fs = std::filesystem;
@@ -15,7 +16,8 @@ namespace {
 
 // A trajectory file of our own (the loader only checks that it exists), next to the YAML.
 struct Dir {
-  fs::path dir = fs::path(::testing::TempDir()) / "vio_scenario_test";
+  test::TestDir tmp{"vio_scenario"};
+  fs::path dir = tmp.path();
   Dir() {
     fs::create_directories(dir);
     std::ofstream(dir / "traj.txt") << "0 0 0 0 0 0 0 1\n";

@@ -19,7 +19,9 @@
 
 #include "coopnav/io/scenario.hpp"
 #include "coopnav/process/launcher.hpp"
+#include "coopnav/process/process.hpp"
 #include "coopnav/protocol/team_runner.hpp"
+#include "../support/test_dir.hpp"
 
 namespace coopnav::test {
 

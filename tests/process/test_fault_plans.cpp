@@ -195,8 +195,8 @@ void check_rejoin(const fs::path& run, const fs::path& scenario, int j, const ch
 
 TEST(FaultPlans, KilledAgentRestartsAndRejoins) {
   for (const char* algorithm : {"imdcl", "imdcl_alt"}) {
-    const fs::path dir = fs::path(::testing::TempDir()) / (std::string("fp_restart_") + algorithm);
-    fs::remove_all(dir);
+    const test::TestDir dir_dir(std::string("fp_restart_") + algorithm);
+    const fs::path& dir = dir_dir;
     const auto scenario = short_scenario(dir, 40);
     const auto plan = write_plan(dir, "kill_restart",
                                  "description: kill agent 2 at its step 100, restart it when the others reach 130\n"
@@ -272,8 +272,8 @@ TEST(FaultPlans, KilledAgentRestartsAndRejoins) {
 TEST(FaultPlans, PartitionedAgentRejoinsAfterTheHeal) {
   std::string why;
   if (!netns_available(&why)) GTEST_SKIP() << "partition test skipped: " << why;
-  const fs::path dir = fs::path(::testing::TempDir()) / "fp_partition";
-  fs::remove_all(dir);
+  const test::TestDir dir_dir("fp_partition");
+  const fs::path& dir = dir_dir;
   // The fault: one agent cut off for 10 s (configs/faults/partition_agent2_10s.yaml). At pace 2.5 the
   // 10 s are 250 steps; 70 s of scenario leave room for the lease, the heal, the rediscovery and the rejoin.
   const auto scenario = short_scenario(dir, 70);
@@ -302,8 +302,8 @@ TEST(FaultPlans, PartitionedAgentRejoinsAfterTheHeal) {
 TEST(FaultPlans, ReliableQosUnderNftablesLossEqualsLossFree) {
   std::string why;
   if (!netns_available(&why)) GTEST_SKIP() << "loss test skipped: " << why;
-  const fs::path dir = fs::path(::testing::TempDir()) / "fp_loss";
-  fs::remove_all(dir);
+  const test::TestDir dir_dir("fp_loss");
+  const fs::path& dir = dir_dir;
   const auto scenario = short_scenario(dir, 30);
   const auto plan = write_plan(dir, "loss", "description: 30 % loss on every link\nevents:\n"
                                             "  - {at: 0, action: loss, percent: 30, agents: all}\n");
@@ -329,8 +329,8 @@ TEST(FaultPlans, BandwidthCapKeepsReliableRunsExact) {
   std::string why;
   if (!netns_available(&why)) GTEST_SKIP() << "bandwidth test skipped: " << why;
   if (std::system("command -v tc >/dev/null 2>&1") != 0) GTEST_SKIP() << "bandwidth test skipped: needs the tc command";
-  const fs::path dir = fs::path(::testing::TempDir()) / "fp_bandwidth";
-  fs::remove_all(dir);
+  const test::TestDir dir_dir("fp_bandwidth");
+  const fs::path& dir = dir_dir;
   const auto scenario = short_scenario(dir, 20);
   const auto plan = write_plan(dir, "bandwidth", "description: 256 kbit/s on every agent\nevents:\n"
                                                  "  - {at: 0, action: bandwidth, rate_kbit: 256, agents: all}\n");

@@ -22,9 +22,8 @@ struct Case {
 };
 
 void run_case(const Case& c) {
-  const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) /
-                                    (std::string("mp_") + c.scenario + "_" + c.algorithm + "_" + c.profile);
-  std::filesystem::remove_all(out);
+  const test::TestDir out_dir(std::string("mp_") + c.scenario + "_" + c.algorithm + "_" + c.profile);
+  const std::filesystem::path& out = out_dir;
   auto spec = test::team_spec(c.scenario, c.algorithm, c.profile, out, test::private_domain(c.offset));
   const sim::Simulator sim(io::load_scenario(test::scenario_path(c.scenario)));
   if (c.secure) {
@@ -110,8 +109,8 @@ TEST(MultiProcessScenario, RandomGraphsHaveSeveralMastersInOneStep) {
 }
 
 TEST(MultiProcessFaults, SigkilledAgentDoesNotStopTheTeam) {
-  const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) / "mp_kill";
-  std::filesystem::remove_all(out);
+  const test::TestDir out_dir("mp_kill");
+  const std::filesystem::path& out = out_dir;
   auto spec = test::team_spec("random_8robots.yaml", "imdcl", "default", out, test::private_domain(20));
   spec.kill_robot = 5;
   spec.kill_at_step = 150;
@@ -146,8 +145,8 @@ TEST(MultiProcessFaults, ReliableQosUnder30PercentLossEqualsLossFree) {
   // the loss-free in-process run. Repairs cost round trips, so the team is slow: the test gives it 40 s
   // and checks every step it completed.
   for (const char* algorithm : {"imdcl", "imdcl_alt"}) {
-    const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) / (std::string("mp_loss_") + algorithm);
-    std::filesystem::remove_all(out);
+    const test::TestDir out_dir(std::string("mp_loss_") + algorithm);
+    const std::filesystem::path& out = out_dir;
     auto spec = test::team_spec("random_8robots.yaml", algorithm, "udp_loopback", out, test::private_domain(30));
     spec.extra_agent_args = {"--dds-loss", "30"};
     spec.timeout = std::chrono::seconds(40);
@@ -180,8 +179,8 @@ TEST(MultiProcessFaults, BestEffortQosUnder30PercentLossIsRepairedAndExact) {
   // (RepairRequest after 20 ms without progress) and get it from the sender's cache. Every estimate equals
   // the loss-free in-process run; nothing is skipped or approximated.
   for (const char* algorithm : {"imdcl", "imdcl_alt"}) {
-    const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) / (std::string("mp_be_loss_") + algorithm);
-    std::filesystem::remove_all(out);
+    const test::TestDir out_dir(std::string("mp_be_loss_") + algorithm);
+    const std::filesystem::path& out = out_dir;
     auto spec = test::team_spec("random_8robots.yaml", algorithm, "best_effort_udp", out, test::private_domain(32));
     // The first 6 s of random_8robots (60 steps), robot 8 leaving at 3 s: the whole run completes.
     std::filesystem::create_directories(out);
@@ -239,8 +238,8 @@ TEST(MultiProcessFaults, BestEffortQosUnder30PercentLossIsRepairedAndExact) {
 }
 
 TEST(MultiProcessFaults, FusionCenterCrashAgentsGoOnByDeadReckoning) {
-  const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) / "mp_center_kill";
-  std::filesystem::remove_all(out);
+  const test::TestDir out_dir("mp_center_kill");
+  const std::filesystem::path& out = out_dir;
   auto spec = test::team_spec("kia_fig3.yaml", "centralized", "default", out, test::private_domain(31));
   spec.kill_center = true;
   spec.kill_at_step = 500;
@@ -284,16 +283,17 @@ TEST(MultiProcessFaults, FusionCenterCrashAgentsGoOnByDeadReckoning) {
 }
 
 TEST(MultiProcessFaults, RoguePublisherIsRejectedAndChangesNothing) {
-  const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) / "mp_rogue";
-  std::filesystem::remove_all(out);
+  const test::TestDir out_dir("mp_rogue");
+  const std::filesystem::path& out = out_dir;
   const int domain = test::private_domain(32);
   auto spec = test::team_spec("random_8robots.yaml", "imdcl", "default", out, domain);
+  spec.team = process::new_team_name();  // the rogue must be in the team to attack it
   const sim::Simulator sim(io::load_scenario(spec.scenario));
   // The rogue attacks for the whole run: malformed messages of every class on every topic.
   // It is this test's child: waited for below (killed if the test ends early), so it never outlives the test.
   test::ChildProcess rogue({std::string(COOPNAV_BINARY_DIR) + "/bin/coopnav-rogue", "--qos", test::qos("default"),
-                            "--domain", std::to_string(domain), "--duration", "6"},
-                           std::filesystem::path(::testing::TempDir()) / "rogue.log");
+                            "--domain", std::to_string(domain), "--team", spec.team, "--duration", "6"},
+                           out / "rogue.log");
   ASSERT_TRUE(rogue.started()) << "cannot start coopnav-rogue";
   const auto result = process::launch_team(spec, sim.num_steps());
   EXPECT_EQ(rogue.wait(std::chrono::seconds(30)), 0) << "coopnav-rogue did not end cleanly within 30 s";
@@ -321,4 +321,52 @@ TEST(MultiProcessFaults, RoguePublisherIsRejectedAndChangesNothing) {
   for (const auto& [reason, n] : rejected) figures += " " + reason + "=" + std::to_string(n);
   std::printf("[figure] rogue participant: estimates equal the clean run (max rel dev %.1e); rejected:%s\n", worst,
               figures.c_str());
+}
+
+// Two teams with the same robot ids on the same DDS domain at the same time (two concurrent test runs, or two
+// users, on one host): the launcher gives each run a team of its own (--team, a DDS partition), so neither hears
+// the other and no peer monitor counts the other team's agent of the same name as alive. Both finish and each
+// equals its own in-process run. Different noise (runs 0 and 1), one reliable and one best-effort team: a sample
+// of the other team (same senders, other sequence numbers) would be refused or change an estimate, and would show.
+TEST(MultiProcessTeams, TwoTeamsOnOneDomainNeverHearEachOther) {
+  const int domain = test::private_domain(41);
+  const sim::Simulator sim(io::load_scenario(test::scenario_path("random_8robots.yaml")));
+  const test::TestDir dir_a("mp_team_a"), dir_b("mp_team_b");
+  auto spec_a = test::team_spec("random_8robots.yaml", "imdcl", "default", dir_a, domain);
+  auto spec_b = test::team_spec("random_8robots.yaml", "imdcl", "best_effort", dir_b, domain);
+  spec_b.run = 1;
+  process::LaunchResult result_b;
+  std::thread team_b([&] { result_b = process::launch_team(spec_b, sim.num_steps()); });
+  const auto result_a = process::launch_team(spec_a, sim.num_steps());
+  team_b.join();
+  ASSERT_TRUE(result_a.ok()) << test::failure_report(result_a, dir_a);
+  ASSERT_TRUE(result_b.ok()) << test::failure_report(result_b, dir_b);
+  EXPECT_NE(result_a.team, result_b.team);
+  for (const auto* spec : {&spec_a, &spec_b}) {
+    const auto reference = protocol::run_team_in_process(sim, protocol::Algorithm::Imdcl, spec->run,
+                                                         protocol::team_config(sim));
+    double worst = 0;
+    std::size_t rejected = 0, rows = 0;
+    for (const auto& [id, track] : reference.robots) {
+      const auto dir = spec->out_dir / ("agent_" + std::to_string(id));
+      const auto got = test::read_state(dir / "state.csv", 3);
+      ASSERT_EQ(got.size(), track.estimates.size()) << spec->qos << " robot " << id;
+      for (std::size_t k = 0; k < got.size(); ++k) {
+        worst = std::max({worst, test::rel(got[k].x, track.estimates[k].x), test::rel(got[k].P, track.estimates[k].P)});
+      }
+      rows += got.size();
+      std::ifstream f(dir / "traffic.json");
+      for (const auto& [reason, n] : nlohmann::json::parse(f).at("rejections").items()) rejected += n.get<std::size_t>();
+      std::ifstream log(dir / "agent.log");
+      const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+      EXPECT_EQ(text.find("lost (liveliness)"), std::string::npos) << spec->qos << " robot " << id << ":\n" << text;
+    }
+    EXPECT_LE(worst, 1e-9) << spec->qos;
+    EXPECT_EQ(rejected, 0u) << spec->qos << ": messages of the other team reached this one";
+    const auto& r = spec == &spec_a ? result_a : result_b;
+    std::printf("[figure] two teams on domain %d at once: team %s (%s, run %llu) %zu robot-steps equal to in-process "
+                "(max rel dev %.1e), wall %.2f s, 0 messages refused\n",
+                domain, r.team.c_str(), spec->qos.substr(spec->qos.rfind(':') + 1).c_str(),
+                static_cast<unsigned long long>(spec->run), rows, worst, r.wall_s);
+  }
 }

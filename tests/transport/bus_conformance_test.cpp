@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <functional>
+#include <map>
 #include <memory>
 #include <vector>
 
@@ -140,3 +141,59 @@ INSTANTIATE_TEST_SUITE_P(
         std::make_pair("InProcess", Factory([] { return std::unique_ptr<Pair>(new InProcessPair()); })),
         std::make_pair("FastDds", Factory([] { return std::unique_ptr<Pair>(new DdsPair()); }))),
     [](const auto& info) { return std::string(info.param.first); });
+
+// Two teams on one domain (DdsConfig::team): the partitions keep their samples apart, and participants_by_name()
+// and peer_count() count only the own team, although the other team's participants are discovered as
+// participants (partitions act on endpoints only). Agent 2 of team B has the same participant name and sender id
+// as agent 2 of team A: when A's agent 2 leaves, A must see it gone although B's namesake is still there.
+TEST(DdsTeams, AnotherTeamOnTheDomainIsNeitherHeardNorCounted) {
+  const int domain = test::private_domain(2);
+  auto config = [&](const std::string& team, int participant_id, const std::string& name) {
+    auto c = test::dds_config("default", participant_id, domain);
+    c.team = team;
+    c.participant_name = name;
+    return c;
+  };
+  const std::string team_a = test::private_team() + "-a", team_b = test::private_team() + "-b";
+  auto a1 = std::make_unique<transport::DdsBus>(config(team_a, 1, "coopnav-agent-1"));
+  auto a2 = std::make_unique<transport::DdsBus>(config(team_a, 2, "coopnav-agent-2"));
+  auto b1 = std::make_unique<transport::DdsBus>(config(team_b, 3, "coopnav-agent-1"));
+  auto b2 = std::make_unique<transport::DdsBus>(config(team_b, 4, "coopnav-agent-2"));
+  std::vector<std::uint64_t> at_a1, at_b1;
+  a1->subscribe<msg::Heartbeat>([&](const msg::Heartbeat& h) { at_a1.push_back(h.seq()); });
+  b1->subscribe<msg::Heartbeat>([&](const msg::Heartbeat& h) { at_b1.push_back(h.seq()); });
+  a2->prepare<msg::Heartbeat>();
+  b2->prepare<msg::Heartbeat>();
+  std::vector<transport::DdsBus*> all = {a1.get(), a2.get(), b1.get(), b2.get()};
+  auto pump_until = [&](const std::function<bool()>& pred) {
+    const auto end = std::chrono::steady_clock::now() + 15s;
+    while (!pred() && std::chrono::steady_clock::now() < end) {
+      for (auto* b : all) b->poll(2ms);
+    }
+    return pred();
+  };
+  // Everyone discovered everyone (2 of each team at a1 and b1), and the Heartbeat endpoints matched in each team.
+  ASSERT_TRUE(pump_until([&] {
+    return a1->peer_count() == 1 && a1->other_team_participants() == 2 && b1->peer_count() == 1 &&
+           b1->other_team_participants() == 2 && a1->matched("coopnav/Heartbeat").reader_matched == 1 &&
+           b1->matched("coopnav/Heartbeat").reader_matched == 1 && a2->matched("coopnav/Heartbeat").writer_matched == 1 &&
+           b2->matched("coopnav/Heartbeat").writer_matched == 1;
+  })) << "a1: " << a1->peer_count() << " of its team, " << a1->other_team_participants() << " others";
+  for (std::uint64_t k = 1; k <= 5; ++k) {
+    a2->publish(beat(2, k));
+    b2->publish(beat(2, 100 + k));
+  }
+  ASSERT_TRUE(pump_until([&] { return at_a1.size() >= 5 && at_b1.size() >= 5; }));
+  for (auto* b : all) b->poll(200ms);  // anything of the other team would have arrived by now too
+  EXPECT_EQ(at_a1, (std::vector<std::uint64_t>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(at_b1, (std::vector<std::uint64_t>{101, 102, 103, 104, 105}));
+  EXPECT_EQ(a1->matched("coopnav/Heartbeat").reader_matched, 1);
+  EXPECT_EQ(a1->participants_by_name(), (std::map<std::string, bool>{{"coopnav-agent-2", true}}));
+
+  all = {a1.get(), b1.get(), b2.get()};
+  a2.reset();  // leaves: its participant is removed at once
+  ASSERT_TRUE(pump_until([&] { return !a1->participants_by_name().at("coopnav-agent-2"); }))
+      << "team A still counts a 'coopnav-agent-2' as alive: team B's";
+  EXPECT_EQ(a1->peer_count(), 0u);
+  EXPECT_EQ(b1->participants_by_name(), (std::map<std::string, bool>{{"coopnav-agent-2", true}}));
+}

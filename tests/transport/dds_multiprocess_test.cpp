@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "../support/test_dir.hpp"
 #include "test_helpers.hpp"
 
 extern char** environ;
@@ -27,7 +28,8 @@ struct Result {
 
 Result run_team(const std::string& profile, int team, int domain) {
   const std::string probe = std::string(COOPNAV_BINARY_DIR) + "/bin/coopnav-dds-probe";
-  const std::string dir = ::testing::TempDir();
+  const coopnav::test::TestDir tmp("probe_" + profile);
+  const std::string dir = tmp.string();
   std::vector<pid_t> pids;
   const auto start = std::chrono::steady_clock::now();
   for (int id = 1; id <= team; ++id) {
@@ -35,6 +37,7 @@ Result run_team(const std::string& profile, int team, int domain) {
     std::vector<std::string> args = {probe, "--qos", coopnav::test::profiles_file() + ":" + profile,
                                      "--id", std::to_string(id), "--team", std::to_string(team),
                                      "--samples", "30", "--domain", std::to_string(domain),
+                                     "--team-name", coopnav::test::private_team(),
                                      "--timeout", "90"};
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());

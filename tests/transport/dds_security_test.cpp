@@ -18,6 +18,7 @@
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include "coopnav/transport/dds_bus.hpp"
+#include "../support/test_dir.hpp"
 #include "test_helpers.hpp"
 
 using namespace coopnav;
@@ -32,15 +33,13 @@ struct Material {
   ~Material() {
     if (dir.empty()) return;
     std::error_code ec;
-    fs::remove_all(dir, ec);
-    fs::remove(dir + ".log", ec);
+    fs::remove_all(fs::path(dir).parent_path(), ec);  // the test's own directory: material and its log
   }
 };
 
 const std::string& material() {
   static const Material m{[] {
-    const fs::path d = fs::path(::testing::TempDir()) / ("coopnav_security_" + std::to_string(::getpid()));
-    fs::remove_all(d);
+    const fs::path d = test::make_temp_dir("security") / "material";
     const std::string cmd = "bash " + std::string(COOPNAV_SOURCE_DIR) + "/deploy/make_security.sh " + d.string() +
                             " --agents 2 --test-material > " + d.string() + ".log 2>&1";
     return std::system(cmd.c_str()) == 0 ? d.string() : std::string();

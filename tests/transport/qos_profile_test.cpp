@@ -7,6 +7,7 @@
 #include <fstream>
 #include <thread>
 
+#include "../support/test_dir.hpp"
 #include "test_helpers.hpp"
 
 using namespace coopnav;
@@ -74,7 +75,8 @@ TEST(QosProfiles, NamespaceUsesOnlyTheInterfaceItIsGiven) {
 }
 
 TEST(QosProfiles, RefusesBuiltinTransportsAndNamesWhatIsMissing) {
-  const std::string file = ::testing::TempDir() + "/builtin.xml";
+  const test::TestDir tmp("qos_builtin");
+  const std::string file = (tmp / "builtin.xml").string();
   std::ofstream(file) << R"(<?xml version="1.0" encoding="UTF-8"?>
 <dds><profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <participant profile_name="leaky"><rtps><useBuiltinTransports>true</useBuiltinTransports></rtps></participant>

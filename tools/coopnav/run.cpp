@@ -27,6 +27,7 @@
 #include "coopnav/process/team_source.hpp"
 #include "coopnav/protocol/agent_node.hpp"
 #include "coopnav/sim/simulator.hpp"
+#include "coopnav/transport/dds_bus.hpp"
 
 namespace coopnav::cli {
 
@@ -38,6 +39,7 @@ struct RunOptions {
   std::string qos;
   std::string out;
   int domain = -1;
+  std::string team;  ///< --team: the DDS partition of every process; empty: a fresh one per algorithm's run
   double pace = 0.0;
   bool plots = true;
   int timeout_s = 1800;
@@ -232,6 +234,7 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
   spec.out_dir = dir;
   spec.qos = o.qos;
   spec.domain = o.domain >= 0 ? o.domain : 100 + static_cast<int>(::getpid() % 100);
+  spec.team = o.team;
   spec.pace = o.pace;
   spec.log_level = o.log_level;
   spec.timeout = std::chrono::seconds(o.timeout_s);
@@ -299,6 +302,8 @@ nlohmann::json run_one(const RunOptions& o, const std::string& algorithm_name, c
   summary["source"] = spec.source_args;
   summary["algorithm"] = algorithm_name;
   summary["qos"] = spec.qos.empty() ? "default" : spec.qos;
+  summary["domain"] = spec.domain;
+  summary["team"] = result.team;
   if (!netns.empty()) summary["network_namespaces"] = netns;
   if (!o.security.empty()) summary["dds_security"] = std::filesystem::absolute(o.security).string();
   if (injector) {
@@ -429,6 +434,17 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--qos", o->qos, "DDS QoS profiles FILE[:PROFILE] for every process");
   cmd->add_option("--out", o->out, "run directory (default runs/run_<scenario>_<time>)");
   cmd->add_option("--domain", o->domain, "DDS domain id (default: from the process id)");
+  cmd->add_option("--team", o->team,
+                  "team name: the DDS partition of every process (default: a fresh run-<hex> per run, so runs "
+                  "sharing a domain never hear each other)")
+      ->check([](const std::string& t) {
+        try {
+          transport::check_team_name(t);
+          return std::string();
+        } catch (const std::exception& e) {
+          return std::string(e.what());
+        }
+      });
   cmd->add_option("--run", o->source.run, "Monte Carlo run index (noise streams)");
   cmd->add_option("--pace", o->pace, "0: lockstep as fast as possible; f > 0: real time x f");
   cmd->add_option("--timeout", o->timeout_s, "kill everything after this many seconds");

@@ -1,5 +1,7 @@
 #include "coopnav/process/launcher.hpp"
 
+#include "coopnav/process/process.hpp"
+
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -143,14 +145,15 @@ LaunchResult launch_team(const LaunchSpec& spec, long total_steps, const Progres
   std::vector<Child> children;
   children.reserve(spec.robots.size() + 16);
   const auto t0 = std::chrono::steady_clock::now();
+  result.team = spec.team.empty() ? new_team_name() : spec.team;
   auto common_args = [&](std::vector<std::string>& a) {
     if (spec.source_args.empty()) {
       a.insert(a.end(), {"--scenario", spec.scenario.string(), "--run", std::to_string(spec.run)});
     } else {
       a.insert(a.end(), spec.source_args.begin(), spec.source_args.end());
     }
-    a.insert(a.end(), {"--out", spec.out_dir.string(), "--domain", std::to_string(spec.domain), "--log-level",
-                       spec.log_level});
+    a.insert(a.end(), {"--out", spec.out_dir.string(), "--domain", std::to_string(spec.domain), "--team",
+                       result.team, "--log-level", spec.log_level});
     if (!spec.qos.empty()) a.insert(a.end(), {"--qos", spec.qos});
   };
   g_interrupt = 0;

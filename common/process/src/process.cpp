@@ -1,8 +1,12 @@
 #include "coopnav/process/process.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <random>
 
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -13,6 +17,17 @@ namespace coopnav::process {
 void add_dds_options(CLI::App& app, DdsCliOptions& o) {
   app.add_option("--qos", o.qos, "DDS QoS profiles FILE[:PROFILE] (default: configs/qos/profiles.xml:default)");
   app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--team", o.team,
+                 "team (run id): the DDS partition of every writer and reader; processes of other teams on the same "
+                 "domain are ignored (coopnav run and the launcher give every run its own)")
+      ->check([](const std::string& t) {
+        try {
+          transport::check_team_name(t);
+          return std::string();
+        } catch (const std::exception& e) {
+          return std::string(e.what());
+        }
+      });
   app.add_option("--dds-interface", o.interface_address,
                  "the only IPv4 address to use (profile 'namespace': agents in network namespaces)");
   app.add_option("--dds-peers", o.peers, "unicast discovery peers (IPv4 addresses)")->delimiter(',');
@@ -28,6 +43,7 @@ void add_dds_options(CLI::App& app, DdsCliOptions& o) {
 transport::DdsConfig dds_config(const DdsCliOptions& o, int participant_id, const std::string& name) {
   auto c = transport::parse_qos_argument(o.qos.empty() ? transport::default_profiles_file() : o.qos);
   c.domain_id = o.domain;
+  c.team = o.team;
   c.participant_id = participant_id;
   c.participant_name = name;
   c.interface_address = o.interface_address;
@@ -36,6 +52,19 @@ transport::DdsConfig dds_config(const DdsCliOptions& o, int participant_id, cons
   c.security_dir = o.security_dir;
   c.loss_seed = o.loss_seed != 0 ? o.loss_seed : static_cast<std::uint64_t>(participant_id + 1000);
   return c;
+}
+
+std::string new_team_name() {
+  std::random_device rd;
+  std::uint64_t z = (std::uint64_t(rd()) << 32) ^ rd();
+  z ^= std::uint64_t(::getpid()) * 0x9E3779B97F4A7C15ull;
+  z ^= static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;  // splitmix64 finalizer: every input bit moves every output bit
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "run-%016llx", static_cast<unsigned long long>(z));
+  return buf;
 }
 
 std::string agent_participant_name(int id) { return "coopnav-agent-" + std::to_string(id); }

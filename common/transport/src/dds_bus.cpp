@@ -20,6 +20,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cctype>
 #include <condition_variable>
 #include <cstdlib>
 #include <deque>
@@ -47,6 +49,16 @@ DdsConfig parse_qos_argument(const std::string& arg) {
   if (c.profiles_file.empty()) c.profiles_file = default_profiles_file();
   if (c.profile.empty()) c.profile = "default";
   return c;
+}
+
+void check_team_name(const std::string& team) {
+  if (team.empty()) return;
+  const bool ok = team.size() <= 64 && std::all_of(team.begin(), team.end(), [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '_' || ch == '-';
+  });
+  if (!ok) {
+    throw std::invalid_argument("team name '" + team + "': use 1 to 64 characters of A-Z a-z 0-9 . _ -");
+  }
 }
 
 std::string default_profiles_file() {
@@ -80,6 +92,13 @@ std::string locator_string(const rtps::Locator_t& l) {
   }
   os << ":" << l.port;
   return os.str();
+}
+
+// The participant's user data that names its team: "coopnav-team=<team>" (empty user data: no team).
+std::vector<rtps::octet> team_user_data(const std::string& team) {
+  if (team.empty()) return {};
+  const std::string s = "coopnav-team=" + team;
+  return std::vector<rtps::octet>(s.begin(), s.end());
 }
 
 rtps::Locator_t udp_locator(const std::string& address) {
@@ -261,8 +280,10 @@ struct DdsBus::Impl : public dds::DomainParticipantListener {
   std::map<std::string, std::vector<std::string>> peers;  // guid -> announced locators
   std::map<std::string, std::string> names;               // guid -> participant name
   std::map<std::string, bool> alive;                      // participant name -> alive
+  std::set<std::string> others;                           // guids of other teams' participants
   BusStatistics stats;
   std::shared_ptr<LossInjector> loss;
+  std::vector<rtps::octet> own_user_data;  // team_user_data(config.team)
 
   ~Impl() override {
     if (participant) {
@@ -298,6 +319,14 @@ struct DdsBus::Impl : public dds::DomainParticipantListener {
     std::lock_guard<std::mutex> lock(mutex);
     spdlog::debug("participant {} status {}", guid.str(), int(info.status));
     if (info.status == rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) {
+      // Another team on this domain (or a participant of none): discovered, but never one of ours.
+      const auto& ud = info.info.m_userData.data_vec();
+      if (std::vector<rtps::octet>(ud.begin(), ud.end()) != own_user_data) {
+        others.insert(guid.str());
+        spdlog::debug("participant {} ({}) is not in team '{}': ignored", guid.str(),
+                      info.info.m_participantName.to_string(), config.team);
+        return;
+      }
       std::vector<std::string> locs;
       auto add = [&](const auto& list, const char* what) {
         for (const auto& l : list) locs.push_back(std::string(what) + " " + locator_string(l));
@@ -312,6 +341,7 @@ struct DdsBus::Impl : public dds::DomainParticipantListener {
     } else if (info.status == rtps::ParticipantDiscoveryInfo::REMOVED_PARTICIPANT ||
                info.status == rtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT) {
       peers.erase(guid.str());
+      others.erase(guid.str());
       if (auto it = names.find(guid.str()); it != names.end()) {
         // A restarted process is a new participant with the same name: the name stays alive while any
         // participant of that name is.
@@ -341,7 +371,9 @@ struct DdsBus::Impl : public dds::DomainParticipantListener {
 };
 
 DdsBus::DdsBus(const DdsConfig& config) : impl_(std::make_unique<Impl>()) {
+  check_team_name(config.team);
   impl_->config = config;
+  impl_->own_user_data = team_user_data(config.team);
   auto* factory = dds::DomainParticipantFactory::get_instance();
   const std::string where = "QoS profiles '" + config.profiles_file + "', profile '" + config.profile + "'";
   if (!std::filesystem::exists(config.profiles_file)) {
@@ -374,6 +406,7 @@ DdsBus::DdsBus(const DdsConfig& config) : impl_(std::make_unique<Impl>()) {
   if (impl_->loss || config.wire_tap) install_test_transport(impl_->loss, config.wire_tap, qos, config.domain_id);
   if (config.participant_id >= 0) qos.wire_protocol().participant_id = config.participant_id;
   qos.name(config.participant_name);
+  qos.user_data().data_vec(impl_->own_user_data);
   if (!config.security_dir.empty()) apply_security(config, qos);
   impl_->participant = factory->create_participant(
       config.domain_id, qos, impl_.get(), dds::StatusMask::none());
@@ -383,8 +416,15 @@ DdsBus::DdsBus(const DdsConfig& config) : impl_(std::make_unique<Impl>()) {
                                                           : " (DDS Security material in " + config.security_dir +
                                                                 " rejected: see the Fast DDS log)"));
   }
-  impl_->publisher = impl_->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
-  impl_->subscriber = impl_->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  // The team's partition: a writer and a reader match only if their publisher and subscriber share it.
+  dds::PublisherQos pub_qos = dds::PUBLISHER_QOS_DEFAULT;
+  dds::SubscriberQos sub_qos = dds::SUBSCRIBER_QOS_DEFAULT;
+  if (!config.team.empty()) {
+    pub_qos.partition().push_back(config.team.c_str());
+    sub_qos.partition().push_back(config.team.c_str());
+  }
+  impl_->publisher = impl_->participant->create_publisher(pub_qos);
+  impl_->subscriber = impl_->participant->create_subscriber(sub_qos);
   if (!impl_->publisher || !impl_->subscriber) {
     throw std::runtime_error(where + ": cannot create publisher/subscriber");
   }
@@ -499,6 +539,11 @@ std::uint64_t DdsBus::injected_passes() const { return impl_->loss ? impl_->loss
 std::map<std::string, bool> DdsBus::participants_by_name() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   return impl_->alive;
+}
+
+std::size_t DdsBus::other_team_participants() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->others.size();
 }
 
 std::map<std::string, std::vector<std::string>> DdsBus::discovered_locators() const {

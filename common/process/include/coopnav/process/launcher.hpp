@@ -40,6 +40,8 @@ struct LaunchSpec {
   std::filesystem::path out_dir;
   std::string qos;                     ///< FILE[:PROFILE] (empty: default)
   int domain = 0;
+  /// --team of every process (the DDS partition); empty: launch_team makes a fresh one (new_team_name()).
+  std::string team;
   std::uint64_t run = 0;
   double pace = 0.0;
   std::string log_level = "info";
@@ -74,6 +76,8 @@ struct LaunchResult {
   double wall_s = 0.0;
   bool interrupted = false;
   bool timed_out = false;
+  std::string team;  ///< the team the processes were in
+
   /// True when every process exited 0, except the ones the plan killed.
   bool ok() const;
 };

@@ -17,6 +17,7 @@ namespace coopnav::process {
 struct DdsCliOptions {
   std::string qos;                 ///< FILE[:PROFILE]; empty: configs/qos/profiles.xml:default
   int domain = 0;
+  std::string team;                ///< --team: the team's DDS partition (DdsConfig::team); empty: no team
   std::string interface_address;   ///< --dds-interface (namespace profile)
   std::vector<std::string> peers;  ///< --dds-peers
   double loss_percent = 0.0;       ///< --dds-loss (Fast DDS test transport, deterministic)
@@ -24,11 +25,15 @@ struct DdsCliOptions {
   std::string security_dir;        ///< --dds-security (deploy/make_security.sh): authentication, encryption, access control
 };
 
-/// --qos, --domain, --dds-interface, --dds-peers.
+/// --qos, --domain, --team, --dds-interface, --dds-peers, --dds-loss, --dds-loss-seed, --dds-security.
 void add_dds_options(CLI::App& app, DdsCliOptions& options);
 
 /// The DdsConfig of a participant named `name` with participant id `participant_id` (-1: automatic).
 transport::DdsConfig dds_config(const DdsCliOptions& options, int participant_id, const std::string& name);
+
+/// A fresh team name for one run, "run-" + 16 hex digits (random device, pid and clock mixed), so that teams
+/// started at the same time on one DDS domain never hear each other.
+std::string new_team_name();
 
 /// Participant names: "coopnav-agent-<id>", "coopnav-fusion-center".
 std::string agent_participant_name(int id);

@@ -27,6 +27,12 @@ struct DdsConfig {
   /// that dozens of processes on one host find each other with multicast off (DESIGN.md).
   int participant_id = -1;
   std::string participant_name = "coopnav";
+  /// The team (a run id, e.g. "run-3f9c02a17b5e8d41"): the DDS partition of every publisher and subscriber of
+  /// this bus, also announced in the participant's user data. Two teams on one domain exchange no sample, and
+  /// participants_by_name(), peer_count() and discovered_locators() report only participants of this team:
+  /// partitions act on endpoints, so other teams' participants are still discovered at the participant level.
+  /// Empty: the default partition, and only team-less participants count. Checked by check_team_name().
+  std::string team;
   /// For agents in network namespaces (profile "namespace"): the only IPv4 address to use. When set,
   /// it replaces every UDP transport's interface white list and the unicast locators of the profile.
   std::string interface_address;
@@ -55,6 +61,10 @@ struct DdsConfig {
   std::shared_ptr<void> extra_transport;
 };
 
+/// Throws std::invalid_argument unless `team` is empty or 1..64 characters of [A-Za-z0-9._-] (no DDS partition
+/// wildcard such as '*' or '?', which would make one team match every other).
+void check_team_name(const std::string& team);
+
 /// Parses "FILE[:PROFILE]" as given to --qos. PROFILE defaults to "default".
 DdsConfig parse_qos_argument(const std::string& arg);
 
@@ -80,9 +90,12 @@ public:
   /// loopback-only tests read them from the other side of discovery.
   std::map<std::string, std::vector<std::string>> discovered_locators() const;
 
-  /// Every remote participant seen so far, by participant name, and whether it is still alive: false once
-  /// it left (removed) or its lease expired (dropped, e.g. after SIGKILL).
+  /// Every remote participant of this team seen so far, by participant name, and whether it is still alive:
+  /// false once it left (removed) or its lease expired (dropped, e.g. after SIGKILL).
   std::map<std::string, bool> participants_by_name() const;
+
+  /// Remote participants on this domain that are not of this team (discovered, then ignored) and still there.
+  std::size_t other_team_participants() const;
 
   /// True when the profile's writers are reliable (DDS repairs losses itself); false for best effort.
   bool reliable() const { return reliable_; }
