@@ -12,6 +12,7 @@
 #include <string>
 
 #include "cli_test_support.hpp"
+#include "../support/test_data.hpp"
 #include "../support/test_dir.hpp"
 
 namespace {
@@ -111,10 +112,8 @@ TEST(CliRun, NamespaceProfileInSeparateNetworkNamespacesEqualsInProcess) {
 }
 
 TEST(CliRun, MrclamDatasetOverDdsImdclEqualsCentralized) {
-  const char* env = std::getenv("COOPNAV_DATA_DIR");
-  const fs::path data = fs::path(env ? env : std::string(COOPNAV_SOURCE_DIR) + "/../shared/data") / "mrclam" /
-                        "MRCLAM_Dataset6";
-  if (!fs::exists(data / "Barcodes.dat")) GTEST_SKIP() << "SKIPPED: MRCLAM dataset 6 not found at " << data;
+  const fs::path data = coopnav::test::data_root() / "mrclam" / "MRCLAM_Dataset6";
+  COOPNAV_NEEDS_DATA(fs::exists(data / "Barcodes.dat"), "MRCLAM dataset 6 not found at " << data.string());
   const coopnav::test::TestDir out_dir("cli_run_mrclam");
   const fs::path& out = out_dir;
   // Five agent processes, each fed by its own robot's files; 20 s of the real run with landmarks.

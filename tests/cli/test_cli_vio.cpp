@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "cli_test_support.hpp"
+#include "../support/test_data.hpp"
 #include "../support/test_dir.hpp"
 
 namespace {
@@ -20,10 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 using namespace coopnav::cli_test;
 
-bool have_data() {
-  return std::getenv("COOPNAV_DATA_DIR") ||
-         fs::exists(fs::path(COOPNAV_SOURCE_DIR) / ".." / "shared" / "data" / "trajectories" / "udel_gore.txt");
-}
+// configs/scenarios/vio_ci.yaml flies udel_gore.
+fs::path udel_gore() { return coopnav::test::data_root() / "trajectories" / "udel_gore.txt"; }
 
 /// Columns 0..1 and 2..6 and 13..26 of vio.csv (frame, t, errors, NEES, poses): everything but the timings.
 std::vector<std::string> estimate_columns(const fs::path& csv) {
@@ -44,7 +43,7 @@ std::vector<std::string> estimate_columns(const fs::path& csv) {
 }  // namespace
 
 TEST(CliVio, MonteCarloAndProcessesAgree) {
-  if (!have_data()) GTEST_SKIP() << "trajectory data absent (../shared/data/trajectories or COOPNAV_DATA_DIR)";
+  COOPNAV_NEEDS_DATA(fs::exists(udel_gore()), "trajectory data absent: " << udel_gore().string());
   const coopnav::test::TestDir mc_dir("cli_vio_mc"), pr_dir("cli_vio_run");
   const fs::path &mc = mc_dir, &pr = pr_dir;
   const auto a = run("mc " + scenario("vio_ci.yaml") + " --runs 2 -j 2 --no-plots --save-run 0 --out " + mc.string());

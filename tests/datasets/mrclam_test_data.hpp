@@ -1,5 +1,6 @@
 // Where the tests find MRCLAM dataset 6: $COOPNAV_DATA_DIR (either the shared data root, holding
 // mrclam/MRCLAM_Dataset6, or the dataset directory itself), else <source>/../shared/data/mrclam/MRCLAM_Dataset6.
+// Absent: skipped, or failed under COOPNAV_REQUIRE_DATA=1 (tests/support/test_data.hpp).
 #pragma once
 
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 #include <memory>
 #include <string>
 
+#include "../support/test_data.hpp"
 #include "coopnav/datasets/mrclam.hpp"
 
 namespace coopnav::datasets::testing {
@@ -20,7 +22,7 @@ inline std::string mrclam6_dir() {
     if (fs::exists(root / "mrclam" / "MRCLAM_Dataset6" / "Barcodes.dat")) return (root / "mrclam" / "MRCLAM_Dataset6").string();
     if (fs::exists(root / "Barcodes.dat")) return root.string();
   }
-  const fs::path def = fs::path(COOPNAV_SOURCE_DIR) / ".." / "shared" / "data" / "mrclam" / "MRCLAM_Dataset6";
+  const fs::path def = ::coopnav::test::data_root() / "mrclam" / "MRCLAM_Dataset6";
   if (fs::exists(def / "Barcodes.dat")) return def.string();
   return "";
 }
@@ -38,7 +40,5 @@ inline const Dataset* mrclam6() {
 
 #define COOPNAV_REQUIRE_MRCLAM6(var)                                                                           \
   const ::coopnav::datasets::Dataset* var = ::coopnav::datasets::testing::mrclam6();                           \
-  if (!var) {                                                                                                  \
-    GTEST_SKIP() << "MRCLAM dataset 6 not found: set COOPNAV_DATA_DIR or put it at "                           \
-                 << COOPNAV_SOURCE_DIR << "/../shared/data/mrclam/MRCLAM_Dataset6";                            \
-  }
+  COOPNAV_NEEDS_DATA(var, "MRCLAM dataset 6 not found at "                                                    \
+                              << (::coopnav::test::data_root() / "mrclam" / "MRCLAM_Dataset6").string())

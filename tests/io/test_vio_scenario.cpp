@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "coopnav/io/vio_scenario.hpp"
+#include "../support/test_data.hpp"
 #include "../support/test_dir.hpp"
 
 using namespace coopnav;
@@ -90,8 +91,16 @@ TEST(VioScenario, ShippedScenariosAreVio) {
   for (const char* f : {"vio_mh05.yaml", "vio_udel_gore.yaml", "vio_tum_corridor.yaml", "vio_calibration.yaml",
                         "vio_tumvi_rooms.yaml", "vio_ci.yaml"}) {
     EXPECT_TRUE(io::is_vio_scenario((dir / f).string())) << f;
-    const fs::path traj = fs::path(COOPNAV_SOURCE_DIR) / ".." / "shared" / "data" / "trajectories";
-    if (!fs::exists(traj) && !std::getenv("COOPNAV_DATA_DIR")) continue;  // the loader needs the trajectories
+  }
+}
+
+// The loader opens the trajectories (<data>/trajectories, tests/support/test_data.hpp).
+TEST(VioScenario, ShippedScenariosLoad) {
+  const fs::path traj = test::data_root() / "trajectories";
+  COOPNAV_NEEDS_DATA(fs::exists(traj), "trajectory data absent: " << traj.string());
+  const fs::path dir = fs::path(COOPNAV_SOURCE_DIR) / "configs" / "scenarios";
+  for (const char* f : {"vio_mh05.yaml", "vio_udel_gore.yaml", "vio_tum_corridor.yaml", "vio_calibration.yaml",
+                        "vio_tumvi_rooms.yaml", "vio_ci.yaml"}) {
     EXPECT_NO_THROW(io::load_vio_scenario((dir / f).string())) << f;
   }
 }

@@ -1,5 +1,6 @@
 # VIO tests: Jacobians vs central differences, covariance vs Monte Carlo, simulator, filter consistency and
-# online calibration (the last two need ../shared/data/trajectories and skip with a message if it is absent).
+# online calibration (the last two need ../shared/data/trajectories: skipped with a message if it is absent, failed
+# under COOPNAV_REQUIRE_DATA=1, tests/support/test_data.hpp).
 coopnav_add_gtest(NAME test_vio_models SOURCES test_vio_models.cpp LIBS coopnav_vio coopnav_models TIMEOUT 60)
 coopnav_add_gtest(NAME test_vio_propagation SOURCES test_vio_propagation.cpp
   LIBS coopnav_vio coopnav_models coopnav_eval TIMEOUT 120)

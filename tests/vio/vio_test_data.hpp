@@ -1,4 +1,5 @@
-// Shared set-up of the VIO tests: where the trajectories are, and a skip when they are absent.
+// Shared set-up of the VIO tests: where the trajectories are, and a skip (a failure under COOPNAV_REQUIRE_DATA=1)
+// when they are absent (tests/support/test_data.hpp).
 #pragma once
 
 #include <gtest/gtest.h>
@@ -7,16 +8,15 @@
 #include <filesystem>
 #include <string>
 
+#include "../support/test_data.hpp"
+
 namespace coopnav::vio_test {
 
 /// <data>/trajectories/<name>.txt, <data> = $COOPNAV_DATA_DIR or <source>/../shared/data.
 inline std::string traj(const std::string& name) {
-  const char* env = std::getenv("COOPNAV_DATA_DIR");
-  const std::string data = env && *env ? std::string(env) : std::string(COOPNAV_SOURCE_DIR) + "/../shared/data";
-  return data + "/trajectories/" + name + ".txt";
+  return (::coopnav::test::data_root() / "trajectories" / (name + ".txt")).string();
 }
 
 }  // namespace coopnav::vio_test
 
-#define REQUIRE_DATA(path) \
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "trajectory data absent: " << (path)
+#define REQUIRE_DATA(path) COOPNAV_NEEDS_DATA(std::filesystem::exists(path), "trajectory data absent: " << (path))
