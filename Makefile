@@ -30,7 +30,8 @@ bench: build
 sanitize:
 	@$(MAKE) test BUILD=build-sanitize TYPE=Sanitize
 
-# libFuzzer targets (clang, own build dir build-fuzz): FUZZ_TIME seconds per target. `make test` runs 20 s each.
+# libFuzzer targets (clang, own build dir build-fuzz), open-ended: FUZZ_TIME seconds per target. `make test` runs a
+# fixed number of inputs from a fixed seed instead (tests/fuzz/CMakeLists.txt).
 FUZZ_TIME ?= 600
 fuzz: deps
 	@bash deploy/fuzz.sh --time $(FUZZ_TIME) --build build-fuzz

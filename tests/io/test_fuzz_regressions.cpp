@@ -1,5 +1,7 @@
 // Regression tests of what fuzz/fuzz_scenario.cpp found (deploy/fuzz.sh). Each input is the minimized
 // crash input, or the smallest scenario with the same defect; each test fails on the code before the fix.
+// The crash inputs are also committed in fuzz/corpus/scenario/ (crash-*), which the deterministic fuzz run of
+// `make test` replays, and the last test here reads them all.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -74,4 +76,24 @@ TEST(ScenarioFuzzRegressions, JsonResultFilesTolerateInvalidUtf8) {
   std::stringstream ss;
   ss << f.rdbuf();
   EXPECT_NE(ss.str().find("M\xef\xbf\xbdnchen"), std::string::npos) << ss.str();  // U+FFFD in place of 0xfc
+}
+
+// Every committed crash input of fuzz_scenario (fuzz/corpus/scenario/crash-*) is now refused with a ConfigError
+// that names the file, as the fuzzer demands.
+TEST(ScenarioFuzzRegressions, CommittedCrashInputsAreConfigErrors) {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(COOPNAV_SOURCE_DIR) + "/fuzz/corpus/scenario")) {
+    if (e.path().filename().string().rfind("crash-", 0) != 0) continue;
+    std::ifstream f(e.path(), std::ios::binary);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    ++n;
+    try {
+      io::parse_scenario(ss.str(), "fuzz.yaml");
+      ADD_FAILURE() << e.path() << " was accepted";
+    } catch (const io::ConfigError& err) {
+      EXPECT_EQ(std::string(err.what()).rfind("fuzz.yaml:", 0), 0u) << e.path() << ": " << err.what();
+    }
+  }
+  EXPECT_GE(n, 2);
 }
