@@ -34,7 +34,8 @@ SANITIZE_ENV = ASAN_OPTIONS=new_delete_type_mismatch=0:detect_leaks=1 UBSAN_OPTI
 sanitize:
 	@$(SANITIZE_ENV) $(MAKE) test BUILD=build-sanitize TYPE=Sanitize
 
-# libFuzzer targets (clang, own build dir build-fuzz): FUZZ_TIME seconds per target. `make test` runs 20 s each.
+# libFuzzer targets (clang, own build dir build-fuzz), open-ended: FUZZ_TIME seconds per target. `make test` runs a
+# fixed number of inputs from a fixed seed instead (tests/fuzz/CMakeLists.txt).
 FUZZ_TIME ?= 600
 fuzz: deps
 	@bash deploy/fuzz.sh --time $(FUZZ_TIME) --build build-fuzz

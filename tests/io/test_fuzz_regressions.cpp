@@ -1,5 +1,7 @@
 // Regression tests of what fuzz/fuzz_scenario.cpp found (deploy/fuzz.sh). Each input is the minimized
 // crash input, or the smallest scenario with the same defect; each test fails on the code before the fix.
+// The crash inputs are also committed in fuzz/corpus/scenario/ (crash-*), which the deterministic fuzz run of
+// `make test` replays, and the last test here reads them all.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -8,6 +10,7 @@
 
 #include "coopnav/io/results.hpp"
 #include "coopnav/io/scenario.hpp"
+#include "../support/test_dir.hpp"
 
 using namespace coopnav;
 
@@ -64,7 +67,8 @@ TEST(ScenarioFuzzRegressions, ValidUtf8TabsAndCrlfAreAccepted) {
 
 // Second line of defence: JSON result files replace invalid UTF-8 instead of throwing after a whole run.
 TEST(ScenarioFuzzRegressions, JsonResultFilesTolerateInvalidUtf8) {
-  const auto path = std::filesystem::path(::testing::TempDir()) / "fuzz_regression_summary.json";
+  const test::TestDir dir("fuzz_regression");
+  const auto path = dir / "summary.json";
   nlohmann::json j;
   j["name"] = std::string("M\xfcnchen");
   ASSERT_NO_THROW(io::write_json_atomic(path, j));
@@ -72,4 +76,24 @@ TEST(ScenarioFuzzRegressions, JsonResultFilesTolerateInvalidUtf8) {
   std::stringstream ss;
   ss << f.rdbuf();
   EXPECT_NE(ss.str().find("M\xef\xbf\xbdnchen"), std::string::npos) << ss.str();  // U+FFFD in place of 0xfc
+}
+
+// Every committed crash input of fuzz_scenario (fuzz/corpus/scenario/crash-*) is now refused with a ConfigError
+// that names the file, as the fuzzer demands.
+TEST(ScenarioFuzzRegressions, CommittedCrashInputsAreConfigErrors) {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(COOPNAV_SOURCE_DIR) + "/fuzz/corpus/scenario")) {
+    if (e.path().filename().string().rfind("crash-", 0) != 0) continue;
+    std::ifstream f(e.path(), std::ios::binary);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    ++n;
+    try {
+      io::parse_scenario(ss.str(), "fuzz.yaml");
+      ADD_FAILURE() << e.path() << " was accepted";
+    } catch (const io::ConfigError& err) {
+      EXPECT_EQ(std::string(err.what()).rfind("fuzz.yaml:", 0), 0u) << e.path() << ": " << err.what();
+    }
+  }
+  EXPECT_GE(n, 2);
 }
