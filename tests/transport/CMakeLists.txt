@@ -2,7 +2,7 @@ coopnav_add_gtest(NAME transport_unit_test
   SOURCES convert_roundtrip_test.cpp validation_test.cpp
   LIBS coopnav_transport)
 coopnav_add_gtest(NAME transport_dds_test
-  SOURCES bus_conformance_test.cpp qos_profile_test.cpp
+  SOURCES bus_conformance_test.cpp qos_profile_test.cpp writer_history_test.cpp
   LIBS coopnav_transport LABELS dds LOCK dds)
 coopnav_add_gtest(NAME transport_multiprocess_test
   SOURCES dds_multiprocess_test.cpp

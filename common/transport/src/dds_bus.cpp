@@ -398,6 +398,7 @@ DdsBus::DdsBus(const DdsConfig& config) : impl_(std::make_unique<Impl>()) {
     throw std::runtime_error(where + ": no data_reader profile '" + config.profile + "_reader'");
   }
   reliable_ = wq.reliability().kind == dds::RELIABLE_RELIABILITY_QOS;
+  history_depth_ = wq.history().kind == dds::KEEP_LAST_HISTORY_QOS ? wq.history().depth : 0;
 }
 
 DdsBus::~DdsBus() = default;

@@ -86,6 +86,8 @@ public:
 
   /// True when the profile's writers are reliable (DDS repairs losses itself); false for best effort.
   bool reliable() const { return reliable_; }
+  /// The writers' KEEP_LAST depth per instance (samples a late reader can still get); 0 for KEEP_ALL.
+  int history_depth() const { return history_depth_; }
 
   /// The loss injection starts switched off (so a team forms first); this switches it.
   void enable_injected_loss(bool on);
@@ -110,6 +112,7 @@ private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
   bool reliable_ = true;
+  int history_depth_ = 0;
 };
 
 }  // namespace coopnav::transport
