@@ -58,7 +58,7 @@
     <data_writer profile_name="default_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
-        <!-- one instance per sender (the key): room for 250 senders -->
+        <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
         <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
       </topic>
       <qos>
@@ -76,7 +76,7 @@
     <data_reader profile_name="default_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
-        <!-- one instance per sender (the key): room for 250 senders -->
+        <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
         <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
       </topic>
       <qos>
@@ -118,7 +118,7 @@
     <data_writer profile_name="udp_loopback_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
-        <!-- one instance per sender (the key): room for 250 senders -->
+        <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
         <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
       </topic>
       <qos>
@@ -137,7 +137,7 @@
     <data_reader profile_name="udp_loopback_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
-        <!-- one instance per sender (the key): room for 250 senders -->
+        <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
         <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
       </topic>
       <qos>
@@ -178,7 +178,7 @@
     <data_writer profile_name="best_effort_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
-        <!-- one instance per sender (the key): room for 250 senders -->
+        <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
         <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
       </topic>
       <qos>
@@ -196,7 +196,7 @@
     <data_reader profile_name="best_effort_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
-        <!-- one instance per sender (the key): room for 250 senders -->
+        <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
         <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
       </topic>
       <qos>
@@ -238,7 +238,7 @@
     <data_writer profile_name="best_effort_udp_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
-        <!-- one instance per sender (the key): room for 250 senders -->
+        <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
         <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
       </topic>
       <qos>
@@ -257,7 +257,7 @@
     <data_reader profile_name="best_effort_udp_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
-        <!-- one instance per sender (the key): room for 250 senders -->
+        <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
         <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
       </topic>
       <qos>
@@ -300,7 +300,7 @@
     <data_writer profile_name="namespace_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
-        <!-- one instance per sender (the key): room for 250 senders -->
+        <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
         <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
       </topic>
       <qos>
@@ -319,7 +319,7 @@
     <data_reader profile_name="namespace_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
-        <!-- one instance per sender (the key): room for 250 senders -->
+        <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
         <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
       </topic>
       <qos>

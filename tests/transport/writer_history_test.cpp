@@ -3,7 +3,8 @@
 // sample of a writer's history, and the reader pays a syscall per sequence number of it (DESIGN.md). A writer
 // that holds several instances replaced at different rates gets such a hole, growing with the run: the fusion
 // center's Estimate, once keyed by robot too, when a robot leaves the team. What a late reader gets
-// (TRANSIENT_LOCAL) is exactly the writer's history, so this checks the history itself, not the timing.
+// (TRANSIENT_LOCAL) is exactly the writer's history, so this checks the history itself, not the timing:
+// with the old key it got 8020 samples spread over 12079 sequence numbers (or nothing in 60 s).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -73,16 +74,16 @@ TEST(WriterHistory, StaysContiguousWhenARobotStopsBeingEstimated) {
               static_cast<unsigned long long>(*got.rbegin()), depth);
 }
 
-// Every writer writes only its own sender's samples, so a topic keyed by the sender alone gives each writer one
-// instance. A second key field (Estimate's robot once) would give the center one instance per robot.
-TEST(WriterHistory, EstimateIsKeyedByTheSenderAlone) {
-  msg::EstimatePubSubType type;
-  auto a = estimate(1, 5, 1), b = estimate(2, 6, 2), c = estimate(3, 6, 2);
-  c.sender(7);
-  eprosima::fastrtps::rtps::InstanceHandle_t ha, hb, hc;
-  ASSERT_TRUE(type.getKey(&a, &ha));
-  ASSERT_TRUE(type.getKey(&b, &hb));
-  ASSERT_TRUE(type.getKey(&c, &hc));
-  EXPECT_EQ(ha, hb) << "robot is part of the key: one instance per robot in the center's writer";
-  EXPECT_NE(ha, hc) << "the sender is the key";
+// Every writer publishes only its own sender's messages, so no type needs a DDS key, and none has one: Fast DDS'
+// per-instance KEEP_LAST replacement can leave an old sample in a writer's history for good (seen on the Heartbeat
+// writer of an agent, idl/Common.idl), a growing hole; without a key KEEP_LAST always drops the oldest sample.
+TEST(WriterHistory, NoMessageTypeHasAKey) {
+  int types = 0;
+  transport::for_each_message_type([&](auto sample) {
+    using T = decltype(sample);
+    typename transport::TopicTraits<T>::PubSubType type;
+    EXPECT_FALSE(type.m_isGetKeyDefined) << transport::TopicTraits<T>::name << " has a key";
+    ++types;
+  });
+  EXPECT_GE(types, 20);
 }

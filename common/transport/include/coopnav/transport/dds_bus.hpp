@@ -86,7 +86,7 @@ public:
 
   /// True when the profile's writers are reliable (DDS repairs losses itself); false for best effort.
   bool reliable() const { return reliable_; }
-  /// The writers' KEEP_LAST depth per instance (samples a late reader can still get); 0 for KEEP_ALL.
+  /// The writers' KEEP_LAST depth (samples a late reader can still get; topics have no key); 0 for KEEP_ALL.
   int history_depth() const { return history_depth_; }
 
   /// The loss injection starts switched off (so a team forms first); this switches it.

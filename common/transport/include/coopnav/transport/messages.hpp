@@ -1,5 +1,5 @@
 // All coopnav message types (generated from idl/ by fastddsgen) and their topic names.
-// A type's topic is fixed: "coopnav/<TypeName>". Per-robot topics are keyed by `sender` (@key).
+// A type's topic is fixed: "coopnav/<TypeName>". No type has a DDS key (idl/Common.idl says why).
 #pragma once
 
 #include <cstddef>

@@ -1,0 +1,146 @@
+#!/usr/bin/python3
+"""Does a `coopnav run` over Fast DDS slow down with its length? For every algorithm, with and without landmarks,
+it runs the dataset once (`coopnav run --dataset DIR [--no-landmarks] --algorithms A --no-plots`) and samples, every
+--poll seconds, the last step written to every agent's state.csv (one flushed line per step). The team's step is
+the lowest of the agents' (lockstep). From the samples (wall time, step) it reports
+
+  first   steps/s over the first tenth of the steps   (from step 0.0 K to 0.1 K)
+  last    steps/s over the last tenth of the steps    (from step 0.9 K to K)
+  ratio   last / first   (1.0: no slow-down; issue 13 asks for >= 0.9)
+  wall    seconds from the launch to the exit of `coopnav run` (start-up, discovery and the result files included)
+
+The time at which a step is reached is interpolated linearly between the samples that bracket it, so the rates are
+exact to about --poll / (duration of a tenth). --json FILE keeps every row and the load average.
+usage:
+  step_rate.py --bin BUILD/bin --dataset ../shared/data/mrclam/MRCLAM_Dataset6
+               [--algorithms dead_reckoning,centralized,imdcl,imdcl_alt,ci] [--landmarks both|with|without]
+               [--window START,DURATION] [--qos FILE:PROFILE] [--domain D] [--poll 0.2] [--out DIR] [--json FILE]
+"""
+import argparse
+import glob
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+ALL = ["dead_reckoning", "centralized", "imdcl", "imdcl_alt", "ci"]
+
+
+def last_step(path):
+    """The step of the last complete line of a state.csv (t,step,...), or None."""
+    try:
+        with open(path, "rb") as f:
+            f.seek(0, os.SEEK_END)
+            size = f.tell()
+            f.seek(max(0, size - 16384))
+            lines = f.read().split(b"\n")
+    except OSError:
+        return None
+    for line in reversed(lines[:-1]):  # the part after the last newline may be incomplete
+        fields = line.split(b",", 2)
+        if len(fields) >= 2 and fields[0] != b"t":
+            try:
+                return int(fields[1])
+            except ValueError:
+                return None
+    return None
+
+
+def time_at(samples, step):
+    """Wall time at which the team reached `step`, interpolated between samples [(t, step)]."""
+    prev = samples[0]
+    for s in samples:
+        if s[1] >= step:
+            if s[1] == prev[1]:
+                return s[0]
+            return prev[0] + (s[0] - prev[0]) * (step - prev[1]) / (s[1] - prev[1])
+        prev = s
+    return samples[-1][0]
+
+
+def run_one(args, algorithm, landmarks, out):
+    cmd = [os.path.join(args.bin, "coopnav"), "run", "--dataset", args.dataset, "--algorithms", algorithm,
+           "--out", out, "--no-plots"]
+    if not landmarks:
+        cmd.append("--no-landmarks")
+    if args.window:
+        cmd += ["--window", args.window]
+    if args.qos:
+        cmd += ["--qos", args.qos]
+    if args.domain is not None:
+        cmd += ["--domain", str(args.domain)]
+    load0 = os.getloadavg()[0]
+    t0 = time.monotonic()
+    log = open(os.path.join(out + ".log"), "w")
+    p = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
+    samples = []
+    while True:
+        done = p.poll() is not None
+        steps = [last_step(f) for f in glob.glob(os.path.join(out, "**", "agent_*", "state.csv"), recursive=True)]
+        steps = [s for s in steps if s is not None]
+        if steps:
+            samples.append((time.monotonic() - t0, min(steps)))
+        if done:
+            break
+        time.sleep(args.poll)
+    wall = time.monotonic() - t0
+    if p.returncode != 0:
+        raise SystemExit("%s failed (exit %d), see %s.log" % (" ".join(cmd), p.returncode, out))
+    first_step, total = samples[0][1], samples[-1][1]
+    # Rates over tenths of the steps, from the first step an agent wrote (start-up excluded).
+    k = total - first_step
+    a, b = first_step, first_step + k // 10
+    c, d = first_step + k - k // 10, first_step + k
+    first = (b - a) / max(1e-9, time_at(samples, b) - time_at(samples, a))
+    last = (d - c) / max(1e-9, time_at(samples, d) - time_at(samples, c))
+    tenths = []
+    for i in range(10):
+        lo, hi = first_step + k * i // 10, first_step + k * (i + 1) // 10
+        tenths.append((hi - lo) / max(1e-9, time_at(samples, hi) - time_at(samples, lo)))
+    return {"algorithm": algorithm, "landmarks": landmarks, "steps": total, "first_steps_per_s": first,
+            "last_steps_per_s": last, "ratio": last / first, "wall_s": wall, "samples": len(samples), "steps_per_s_by_tenth": tenths,
+            "load_before": load0, "load_after": os.getloadavg()[0]}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--bin", default="build/bin")
+    ap.add_argument("--dataset", default="../shared/data/mrclam/MRCLAM_Dataset6")
+    ap.add_argument("--algorithms", default=",".join(ALL))
+    ap.add_argument("--landmarks", choices=["both", "with", "without"], default="both")
+    ap.add_argument("--window", help="START,DURATION (s) of the dataset (default: all of it)")
+    ap.add_argument("--qos")
+    ap.add_argument("--domain", type=int, help="DDS domain of every run (default: coopnav run's, from its pid)")
+    ap.add_argument("--poll", type=float, default=0.2)
+    ap.add_argument("--out", help="keep the run directories here (default: a temporary directory)")
+    ap.add_argument("--json")
+    args = ap.parse_args()
+    if not os.path.isdir(args.dataset):
+        raise SystemExit("no dataset at " + args.dataset)
+    out = args.out or tempfile.mkdtemp(prefix="step_rate_")
+    os.makedirs(out, exist_ok=True)
+    modes = {"both": [False, True], "with": [True], "without": [False]}[args.landmarks]
+    rows = []
+    print("| algorithm | landmarks | steps | first tenth (steps/s) | last tenth (steps/s) | last/first | wall (s) |")
+    print("|---|---|---:|---:|---:|---:|---:|")
+    for landmarks in modes:
+        for algorithm in args.algorithms.split(","):
+            r = run_one(args, algorithm, landmarks, os.path.join(out, "%s_%s" % (algorithm, "lm" if landmarks else "nolm")))
+            rows.append(r)
+            print("| %s | %s | %d | %.0f | %.0f | %.2f | %.1f |" % (
+                algorithm, "yes" if landmarks else "no", r["steps"], r["first_steps_per_s"], r["last_steps_per_s"],
+                r["ratio"], r["wall_s"]), flush=True)
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(rows, f, indent=1)
+    bad = [r for r in rows if r["ratio"] < 0.9]
+    if bad:
+        print("slower at the end than 0.9 x the start: " + ", ".join(
+            "%s%s" % (r["algorithm"], "" if r["landmarks"] else " (no landmarks)") for r in bad))
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
