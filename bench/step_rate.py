@@ -8,6 +8,8 @@ the lowest of the agents' (lockstep). From the samples (wall time, step) it repo
   last    steps/s over the last tenth of the steps    (from step 0.9 K to K)
   ratio   last / first   (1.0: no slow-down; issue 13 asks for >= 0.9)
   wall    seconds from the launch to the exit of `coopnav run` (start-up, discovery and the result files included)
+  CPU     user + system CPU ms per step of `coopnav run` and all its processes, first and last tenth: on a machine
+          shared with others the wall-clock rates follow their load, the CPU per step much less
 
 The time at which a step is reached is interpolated linearly between the samples that bracket it, so the rates are
 exact to about --poll / (duration of a tenth). --json FILE keeps every row and the load average.
@@ -48,16 +50,36 @@ def last_step(path):
     return None
 
 
-def time_at(samples, step):
+def tree_cpu_s(root):
+    """user + system CPU seconds of `root` and all its descendants (from /proc; processes that exited are lost)."""
+    total, todo, seen = 0, [root], set()
+    while todo:
+        pid = todo.pop()
+        if pid in seen:
+            continue
+        seen.add(pid)
+        try:
+            with open("/proc/%d/stat" % pid) as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+            total += int(fields[11]) + int(fields[12])  # utime, stime (fields 14, 15 of proc(5))
+            for task in os.listdir("/proc/%d/task" % pid):
+                with open("/proc/%d/task/%s/children" % (pid, task)) as f:
+                    todo += [int(c) for c in f.read().split()]
+        except (OSError, IndexError, ValueError):
+            pass
+    return total / os.sysconf("SC_CLK_TCK")
+
+
+def time_at(samples, step, col=0):
     """Wall time at which the team reached `step`, interpolated between samples [(t, step)]."""
     prev = samples[0]
     for s in samples:
         if s[1] >= step:
             if s[1] == prev[1]:
-                return s[0]
-            return prev[0] + (s[0] - prev[0]) * (step - prev[1]) / (s[1] - prev[1])
+                return s[col]
+            return prev[col] + (s[col] - prev[col]) * (step - prev[1]) / (s[1] - prev[1])
         prev = s
-    return samples[-1][0]
+    return samples[-1][col]
 
 
 def run_one(args, algorithm, landmarks, out):
@@ -81,7 +103,7 @@ def run_one(args, algorithm, landmarks, out):
         steps = [last_step(f) for f in glob.glob(os.path.join(out, "**", "agent_*", "state.csv"), recursive=True)]
         steps = [s for s in steps if s is not None]
         if steps:
-            samples.append((time.monotonic() - t0, min(steps)))
+            samples.append((time.monotonic() - t0, min(steps), tree_cpu_s(p.pid)))
         if done:
             break
         time.sleep(args.poll)
@@ -95,12 +117,16 @@ def run_one(args, algorithm, landmarks, out):
     c, d = first_step + k - k // 10, first_step + k
     first = (b - a) / max(1e-9, time_at(samples, b) - time_at(samples, a))
     last = (d - c) / max(1e-9, time_at(samples, d) - time_at(samples, c))
+    # CPU seconds of every process per step: what the load of others does not inflate.
+    cpu_first = (time_at(samples, b, 2) - time_at(samples, a, 2)) / max(1, b - a) * 1e3
+    cpu_last = (time_at(samples, d, 2) - time_at(samples, c, 2)) / max(1, d - c) * 1e3
     tenths = []
     for i in range(10):
         lo, hi = first_step + k * i // 10, first_step + k * (i + 1) // 10
         tenths.append((hi - lo) / max(1e-9, time_at(samples, hi) - time_at(samples, lo)))
     return {"algorithm": algorithm, "landmarks": landmarks, "steps": total, "first_steps_per_s": first,
-            "last_steps_per_s": last, "ratio": last / first, "wall_s": wall, "samples": len(samples), "steps_per_s_by_tenth": tenths,
+            "last_steps_per_s": last, "ratio": last / first, "wall_s": wall,
+            "cpu_ms_per_step_first": cpu_first, "cpu_ms_per_step_last": cpu_last, "samples": len(samples), "steps_per_s_by_tenth": tenths,
             "load_before": load0, "load_after": os.getloadavg()[0]}
 
 
@@ -123,15 +149,16 @@ def main():
     os.makedirs(out, exist_ok=True)
     modes = {"both": [False, True], "with": [True], "without": [False]}[args.landmarks]
     rows = []
-    print("| algorithm | landmarks | steps | first tenth (steps/s) | last tenth (steps/s) | last/first | wall (s) |")
-    print("|---|---|---:|---:|---:|---:|---:|")
+    print("| algorithm | landmarks | steps | first tenth (steps/s) | last tenth (steps/s) | last/first | wall (s) "
+          "| CPU ms/step first -> last tenth |")
+    print("|---|---|---:|---:|---:|---:|---:|---|")
     for landmarks in modes:
         for algorithm in args.algorithms.split(","):
             r = run_one(args, algorithm, landmarks, os.path.join(out, "%s_%s" % (algorithm, "lm" if landmarks else "nolm")))
             rows.append(r)
-            print("| %s | %s | %d | %.0f | %.0f | %.2f | %.1f |" % (
+            print("| %s | %s | %d | %.0f | %.0f | %.2f | %.1f | %.2f -> %.2f |" % (
                 algorithm, "yes" if landmarks else "no", r["steps"], r["first_steps_per_s"], r["last_steps_per_s"],
-                r["ratio"], r["wall_s"]), flush=True)
+                r["ratio"], r["wall_s"], r["cpu_ms_per_step_first"], r["cpu_ms_per_step_last"]), flush=True)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=1)
