@@ -1,7 +1,7 @@
 # The message vocabulary: every .idl here is compiled by fastddsgen at build time into
 # ${CMAKE_CURRENT_BINARY_DIR}/gen (never committed) and built into the library coopnav_msgs.
 find_program(FASTDDSGEN fastddsgen REQUIRED)
-set(IDL_FILES Common Localization Runtime Vio Graph)
+set(IDL_FILES Common Localization Runtime Vio Graph Liveliness)
 set(GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${GEN_DIR})
 set(GEN_SOURCES)

@@ -1,7 +1,8 @@
 // coopnav-dds-probe: one participant of a many-process DDS check (tests/transport and `make demo`
 // before the agents existed). Publishes --samples reliable Heartbeats, receives everyone else's,
 // reports discovery time, then announces "done" and waits until every peer is done too, so that
-// no process leaves before its samples were delivered.
+// no process leaves before its samples were delivered. With --idle S it only holds its participant for S
+// seconds without ever polling (a busy process: tests/transport's liveliness test kills it meanwhile).
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
@@ -20,13 +21,16 @@ int main(int argc, char** argv) {
   CLI::App app{"coopnav-dds-probe: many-process DDS discovery and reliable-delivery check"};
   std::string qos = transport::default_profiles_file() + ":default";
   int id = 1, team = 2, samples = 20, domain = 0;
-  double timeout_s = 60;
+  double timeout_s = 60, idle_s = 0;
   app.add_option("--qos", qos, "QoS profiles FILE[:PROFILE]");
   app.add_option("--id", id, "this participant's id (1..team)")->required()->check(CLI::Range(1, 119));
   app.add_option("--team", team, "number of participants")->required()->check(CLI::Range(1, 119));
   app.add_option("--samples", samples, "reliable samples each participant publishes")->check(CLI::Range(1, 100000));
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--timeout", timeout_s, "give up after this many seconds");
+  app.add_option("--idle", idle_s,
+                 "only create the participant and sleep this many seconds without polling, then exit "
+                 "(liveliness test: a busy process stays alive)");
   CLI11_PARSE(app, argc, argv);
   if (std::getenv("COOPNAV_DEBUG")) spdlog::set_level(spdlog::level::debug);
 
@@ -36,6 +40,12 @@ int main(int argc, char** argv) {
     config.participant_id = id;
     config.participant_name = "coopnav-dds-probe-" + std::to_string(id);
     transport::DdsBus bus(config);
+    if (idle_s > 0) {
+      std::printf("probe %d: idle for %.1f s\n", id, idle_s);
+      std::fflush(stdout);
+      std::this_thread::sleep_for(std::chrono::duration<double>(idle_s));
+      return 0;
+    }
 
     transport::TeamDescription desc;
     for (int i = 1; i <= team; ++i) desc.state_dims[i] = 3;

@@ -41,7 +41,9 @@
         </userTransports>
         <builtin>
           <discovery_config>
-            <leaseDuration><sec>4</sec></leaseDuration>
+            <!-- longer than any run: a dead peer is found by the liveliness beats (coopnav/Alive), never by
+                 the lease timer, whose expiry can abort the survivor in Fast DDS 2.9.1 (DESIGN.md) -->
+            <leaseDuration><sec>86400</sec></leaseDuration>
             <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
             <initialAnnouncements><count>5</count><period><nanosec>100000000</nanosec></period></initialAnnouncements>
           </discovery_config>
@@ -101,7 +103,9 @@
         </defaultUnicastLocatorList>
         <builtin>
           <discovery_config>
-            <leaseDuration><sec>4</sec></leaseDuration>
+            <!-- longer than any run: a dead peer is found by the liveliness beats (coopnav/Alive), never by
+                 the lease timer, whose expiry can abort the survivor in Fast DDS 2.9.1 (DESIGN.md) -->
+            <leaseDuration><sec>86400</sec></leaseDuration>
             <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
             <initialAnnouncements><count>5</count><period><nanosec>100000000</nanosec></period></initialAnnouncements>
           </discovery_config>
@@ -161,7 +165,9 @@
         </userTransports>
         <builtin>
           <discovery_config>
-            <leaseDuration><sec>4</sec></leaseDuration>
+            <!-- longer than any run: a dead peer is found by the liveliness beats (coopnav/Alive), never by
+                 the lease timer, whose expiry can abort the survivor in Fast DDS 2.9.1 (DESIGN.md) -->
+            <leaseDuration><sec>86400</sec></leaseDuration>
             <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
             <initialAnnouncements><count>5</count><period><nanosec>100000000</nanosec></period></initialAnnouncements>
           </discovery_config>
@@ -221,7 +227,9 @@
         </defaultUnicastLocatorList>
         <builtin>
           <discovery_config>
-            <leaseDuration><sec>4</sec></leaseDuration>
+            <!-- longer than any run: a dead peer is found by the liveliness beats (coopnav/Alive), never by
+                 the lease timer, whose expiry can abort the survivor in Fast DDS 2.9.1 (DESIGN.md) -->
+            <leaseDuration><sec>86400</sec></leaseDuration>
             <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
             <initialAnnouncements><count>5</count><period><nanosec>100000000</nanosec></period></initialAnnouncements>
           </discovery_config>
@@ -283,7 +291,9 @@
         </defaultUnicastLocatorList>
         <builtin>
           <discovery_config>
-            <leaseDuration><sec>4</sec></leaseDuration>
+            <!-- longer than any run: a dead peer is found by the liveliness beats (coopnav/Alive), never by
+                 the lease timer, whose expiry can abort the survivor in Fast DDS 2.9.1 (DESIGN.md) -->
+            <leaseDuration><sec>86400</sec></leaseDuration>
             <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
             <initialAnnouncements><count>5</count><period><nanosec>100000000</nanosec></period></initialAnnouncements>
           </discovery_config>

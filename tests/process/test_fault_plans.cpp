@@ -15,6 +15,8 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <map>
+#include <random>
 #include <regex>
 
 #include "coopnav/estimation/centralized_ekf.hpp"
@@ -356,4 +358,80 @@ TEST(FaultPlans, BandwidthCapKeepsReliableRunsExact) {
               "in-process run (max rel dev %.1e), wall %.1f s (%.0f steps/s)\n",
               sim.num_steps(), worst, s.at("wall_time_s").get<double>(),
               sim.num_steps() / s.at("wall_time_s").get<double>());
+}
+
+// Issue 13: a survivor never aborts when a peer dies. 20 SIGKILLs of random agents of an 8-process team
+// (random_8robots, robot 8 staying), each restarted (--resume) once the team dropped it; kills 80 steps (4 s at
+// pace 2) apart.
+// Fast DDS 2.9.1 can abort a survivor when a dead peer's participant lease expires (DESIGN.md): peers are
+// found dead by their liveliness beats instead and the lease is longer than the run, so no survivor may die
+// of a signal the plan did not send, every process not killed exits 0, every kill is seen by the team (a
+// "lost" event), every robot is in the team again at the end and every agent completes every step. The
+// 200-kill version is bench/kill_soak.py (RELIABILITY.md).
+TEST(FaultPlans, TwentySigkillsNoSurvivorAbortsAndTheTeamGoesOn) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "fp_kill_soak";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  constexpr int kKills = 20;
+  constexpr long kFirst = 50, kRestartAfter = 10, kGap = 80;
+  const long steps = kFirst + kKills * kGap + 100;  // of the scenario (dt 0.1 s)
+  {
+    std::ifstream in(test::scenario_path("random_8robots.yaml"));
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    text = std::regex_replace(text, std::regex("\nduration: 60\n"), "\nduration: " + std::to_string(steps / 10) + "\n");
+    text = std::regex_replace(text, std::regex("\n *leave_at: 30[^\n]*"), "");
+    ASSERT_EQ(text.find("leave_at"), std::string::npos);
+    std::ofstream(dir / "scenario.yaml") << text;
+  }
+  std::mt19937 rng(13);  // a fixed plan: the victims are random but the same every run
+  std::string events;
+  std::map<int, int> kills_of;
+  for (int k = 0; k < kKills; ++k) {
+    const int victim = 1 + static_cast<int>(rng() % 8);
+    ++kills_of[victim];
+    const long s = kFirst + k * kGap;
+    events += "  - {at_step: " + std::to_string(s) + ", action: kill, agent: " + std::to_string(victim) + "}\n";
+    events += "  - {at_step: " + std::to_string(s + kRestartAfter) + ", action: restart, agent: " +
+              std::to_string(victim) + "}\n";
+  }
+  const auto plan = write_plan(dir, "kill_soak", "description: 20 SIGKILLs of random agents, each restarted\nevents:\n" + events);
+  const fs::path run = dir / "run";
+  const auto r = run_coopnav("run " + (dir / "scenario.yaml").string() +
+                             " --algorithms imdcl --no-plots --agent-log-level info --pace 2 --timeout 270 --out " +
+                             run.string() + " --fault-plan " + plan.string() + " --domain " +
+                             std::to_string(test::private_domain(44)));
+  const sim::Simulator sim(io::load_scenario((dir / "scenario.yaml").string()));
+  const auto s = load_json(run / "summary.json");
+  int aborted = 0, survivors = 0;
+  for (const auto& [name, p] : s.at("processes").items()) {
+    const int code = p.at("exit_code").get<int>();
+    if (p.at("killed_by_plan").get<bool>()) continue;
+    ++survivors;
+    if (code < 0) ++aborted;
+    EXPECT_EQ(code, 0) << name << " (a negative code is the signal it died of)";
+  }
+  EXPECT_EQ(aborted, 0);
+  EXPECT_EQ(survivors, 8) << "the last incarnation of every robot runs to the end";
+  ASSERT_EQ(r.status, 0) << r.output.substr(r.output.size() > 4000 ? r.output.size() - 4000 : 0);
+  int killed = 0;
+  for (const auto& e : s.at("fault_plan").at("log")) {
+    if (e.at("action") == "kill" && e.at("ok").get<bool>()) ++killed;
+  }
+  EXPECT_EQ(killed, kKills);
+  // Every kill was noticed by the team: the victims' "lost" events, as agent 1's files say (agent 1 is never
+  // out of the team for long, so it sees nearly all of them; a kill during its own absence it cannot see).
+  std::map<int, int> lost_seen, admitted_seen;
+  for (int id = 1; id <= 8; ++id) {
+    const auto t = load_json(run / ("agent_" + std::to_string(id)) / "traffic.json");
+    const auto rows = test::read_state(run / ("agent_" + std::to_string(id)) / "state.csv", 3);
+    ASSERT_EQ(static_cast<long>(rows.size()), sim.num_steps() + 1) << "agent " << id << " did not complete every step";
+    for (std::size_t k = 0; k < rows.size(); ++k) ASSERT_EQ(rows[k].step, static_cast<long>(k)) << "agent " << id;
+    for (const auto& e : t.at("membership")) {
+      if (e.at("event") == "lost") ++lost_seen[e.at("robot").get<int>()];
+    }
+  }
+  for (const auto& [victim, n] : kills_of) EXPECT_GE(lost_seen[victim], 1) << "robot " << victim << " never lost";
+  std::printf("[figure] %d SIGKILLs of random agents of an 8-process team, each restarted: %d survivors aborted, "
+              "every agent completed all %ld steps, wall %.1f s\n",
+              killed, aborted, sim.num_steps(), s.at("wall_time_s").get<double>());
 }

@@ -1,10 +1,13 @@
 // Twelve separate processes (coopnav-dds-probe) on one host: all discover each other and each
-// receives every other's reliable samples, on the default profile and on udp_loopback.
+// receives every other's reliable samples, on the default profile and on udp_loopback. And liveliness: a
+// peer that never polls its bus stays alive, a SIGKILLed one is lost by its beats, not by the DDS lease.
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <signal.h>
 
 #include <chrono>
 #include <cstdio>
@@ -82,4 +85,71 @@ TEST(DdsMultiProcess, TwelveProcessesUdpLoopback) {
   EXPECT_EQ(r.failures, 0);
   std::printf("[figure] 12 processes, udp_loopback: every process heard all 11 peers within %.3f s "
               "(wall %.2f s)\n", r.max_discovery_s, r.wall_s);
+}
+
+// DdsBus liveliness (dds_bus.cpp): a peer process that holds its participant but never polls (a busy process)
+// stays alive well past the beat timeout and the old 4 s lease; SIGKILLed, it is lost within the beat timeout
+// (+ margin) while Fast DDS still lists its participant: the loss came from the missing beats, not from the
+// participant lease (kept longer than any run: its expiry path can abort the survivor in Fast DDS 2.9.1).
+TEST(DdsMultiProcess, SigkilledPeerIsLostByItsBeatsNotByTheLease) {
+  for (const char* profile : {"default", "udp_loopback"}) {
+    SCOPED_TRACE(profile);
+    const int domain = coopnav::test::private_domain(50 + (profile[0] == 'u'));
+    auto config = coopnav::test::dds_config(profile, 1, domain);
+    config.participant_name = "coopnav-watcher";
+    coopnav::transport::DdsBus bus(config);
+    const std::string probe = std::string(COOPNAV_BINARY_DIR) + "/bin/coopnav-dds-probe";
+    const std::string log = ::testing::TempDir() + "/probe_idle_" + profile + ".log";
+    std::vector<std::string> args = {probe, "--qos", coopnav::test::profiles_file() + ":" + profile, "--id", "2",
+                                     "--team", "2", "--domain", std::to_string(domain), "--idle", "120"};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    pid_t pid = -1;
+    ASSERT_EQ(posix_spawn(&pid, probe.c_str(), &fa, nullptr, argv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&fa);
+    struct Reap {  // the probe never outlives the test
+      pid_t pid;
+      ~Reap() {
+        if (pid > 0) {
+          ::kill(pid, SIGKILL);
+          ::waitpid(pid, nullptr, 0);
+        }
+      }
+    } reap{pid};
+    const std::string name = "coopnav-dds-probe-2";
+    auto alive = [&] {
+      const auto m = bus.participants_by_name();
+      const auto it = m.find(name);
+      return it != m.end() && it->second;
+    };
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!alive() && std::chrono::steady_clock::now() - t0 < 30s) bus.poll(10ms);
+    ASSERT_TRUE(alive()) << "never heard the probe's beats";
+    // Busy but alive: 1.5 beat timeouts (6 s, more than the old 4 s lease) without a poll on its side.
+    const auto busy_end = std::chrono::steady_clock::now() + 3 * config.alive_timeout / 2;
+    while (std::chrono::steady_clock::now() < busy_end) {
+      bus.poll(10ms);
+      ASSERT_TRUE(alive()) << "an idle but live peer was taken for dead";
+    }
+    ASSERT_EQ(::kill(pid, SIGKILL), 0);
+    ::waitpid(pid, nullptr, 0);
+    reap.pid = -1;
+    const auto killed = std::chrono::steady_clock::now();
+    while (alive() && std::chrono::steady_clock::now() - killed < 20s) bus.poll(10ms);
+    const double lost_after = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+    EXPECT_FALSE(alive());
+    const double timeout_s = std::chrono::duration<double>(config.alive_timeout).count();
+    EXPECT_GE(lost_after, timeout_s - 0.3);  // not before its last beat was due
+    EXPECT_LE(lost_after, timeout_s + 1.5);
+    // The DDS participant of the dead peer is still there: the lease did not (and will not) expire in a run.
+    EXPECT_EQ(bus.peer_count(), 1u);
+    EXPECT_TRUE(bus.participants_by_name().count(name));
+    std::printf("[figure] %s: SIGKILLed peer lost after %.2f s (beat timeout %.1f s), its DDS participant still "
+                "listed\n", profile, lost_after, timeout_s);
+  }
 }

@@ -18,6 +18,9 @@
 #include <atomic>
 #include <fastrtps/utils/IPLocator.h>
 
+#include "Liveliness.h"
+#include "LivelinessPubSubTypes.h"
+
 #include <spdlog/spdlog.h>
 
 #include <condition_variable>
@@ -29,11 +32,13 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace coopnav::transport {
 
 namespace dds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;
+using Clock = std::chrono::steady_clock;
 
 DdsConfig parse_qos_argument(const std::string& arg) {
   DdsConfig c;
@@ -114,6 +119,8 @@ void apply_address_overrides(const DdsConfig& config, dds::DomainParticipantQos&
 
 /// Shared by the filter (transport threads) and the bus: a deterministic drop decision per message.
 struct LossInjector {
+  /// Entity id (4 bytes, big endian as on the wire) of this participant's liveliness-beat writer: spared.
+  std::atomic<std::uint32_t> alive_writer{0};
   std::uint64_t state;
   std::uint32_t threshold;  // drop when (next() >> 32) < threshold
   std::atomic<std::uint64_t> drops{0}, passes{0};
@@ -138,10 +145,11 @@ struct LossInjector {
   }
 };
 
-/// True if an RTPS message carries participant announcements (SPDP, writer entity 0x000100c2). Those are
-/// spared by the loss injection: the experiment is about a degraded link inside a team that exists, and
-/// the participant lease would otherwise expire at random and split the team's view of who is alive.
-bool carries_spdp(const rtps::CDRMessage_t& m) {
+/// True if an RTPS message carries participant announcements (SPDP, writer entity 0x000100c2) or this
+/// participant's liveliness beats (writer entity `alive_writer`). Those are spared by the loss injection: the
+/// experiment is about a degraded link inside a team that exists, and liveliness would otherwise be lost at
+/// random and split the team's view of who is alive.
+bool carries_liveliness(const rtps::CDRMessage_t& m, std::uint32_t alive_writer) {
   if (m.length < 20) return false;
   std::uint32_t pos = 20;  // RTPS header
   while (pos + 4 <= m.length) {
@@ -152,7 +160,9 @@ bool carries_spdp(const rtps::CDRMessage_t& m) {
                                      : std::uint16_t((m.buffer[pos + 2] << 8) | m.buffer[pos + 3]);
     if (id == 0x15 && pos + 4 + 12 <= m.length) {  // DATA: extraFlags(2) octetsToInlineQos(2) readerId writerId
       const std::uint8_t* w = m.buffer + pos + 4 + 8;
-      if (w[0] == 0x00 && w[1] == 0x01 && w[2] == 0x00 && w[3] == 0xc2) return true;
+      const std::uint32_t writer = (std::uint32_t(w[0]) << 24) | (std::uint32_t(w[1]) << 16) |
+                                   (std::uint32_t(w[2]) << 8) | std::uint32_t(w[3]);
+      if (writer == 0x000100c2u || (alive_writer != 0 && writer == alive_writer)) return true;
     }
     if (len == 0) break;  // last submessage extends to the end
     pos += 4 + len;
@@ -193,7 +203,7 @@ void install_test_transport(const std::shared_ptr<LossInjector>& loss,
     test->TTL = udp->TTL;
     test->messages_filter_ = [loss, tap](rtps::CDRMessage_t& m) {
       if (tap) tap(m.buffer, m.length);
-      return loss && !carries_spdp(m) && loss->drop();
+      return loss && !carries_liveliness(m, loss->alive_writer.load()) && loss->drop();
     };
     t = test;
   }
@@ -249,6 +259,13 @@ struct DdsBus::Impl : public dds::DomainParticipantListener {
     std::unique_ptr<ReaderListener> listener;
   };
 
+  /// Receives the peers' liveliness beats (DDS threads): when each participant was last heard of.
+  struct AliveListener : public dds::DataReaderListener {
+    explicit AliveListener(Impl* o) : owner(o) {}
+    void on_data_available(dds::DataReader* reader) override { owner->take_beats(reader); }
+    Impl* owner;
+  };
+
   DdsConfig config;
   dds::DomainParticipant* participant = nullptr;
   dds::Publisher* publisher = nullptr;
@@ -260,11 +277,31 @@ struct DdsBus::Impl : public dds::DomainParticipantListener {
   std::deque<Received> queue;
   std::map<std::string, std::vector<std::string>> peers;  // guid -> announced locators
   std::map<std::string, std::string> names;               // guid -> participant name
-  std::map<std::string, bool> alive;                      // participant name -> alive
+  std::map<std::string, Clock::time_point> last_beat;     // guid -> when its last liveliness beat arrived
+  std::set<std::string> seen;                             // names of every participant that ever beat
   BusStatistics stats;
   std::shared_ptr<LossInjector> loss;
 
+  // The liveliness beat: this participant's writer, written by `beacon` every config.alive_period.
+  dds::Topic* alive_topic = nullptr;
+  dds::DataWriter* alive_writer = nullptr;
+  dds::DataReader* alive_reader = nullptr;
+  std::unique_ptr<AliveListener> alive_listener;
+  std::thread beacon;
+  std::mutex beacon_mutex;
+  std::condition_variable beacon_cv;
+  bool beacon_stop = false;
+  std::string own_prefix;
+
   ~Impl() override {
+    if (beacon.joinable()) {
+      {
+        std::lock_guard<std::mutex> lock(beacon_mutex);
+        beacon_stop = true;
+      }
+      beacon_cv.notify_all();
+      beacon.join();
+    }
     if (participant) {
       participant->set_listener(nullptr);
       participant->delete_contained_entities();
@@ -292,6 +329,35 @@ struct DdsBus::Impl : public dds::DomainParticipantListener {
   }
   std::mutex take_mutex;
 
+  void take_beats(dds::DataReader* reader) {
+    msg::Alive beat;
+    dds::SampleInfo si;
+    const auto now = Clock::now();
+    while (reader->take_next_sample(&beat, &si) == ReturnCode_t::RETCODE_OK) {
+      if (!si.valid_data) continue;
+      std::ostringstream guid;
+      guid << si.sample_identity.writer_guid().guidPrefix;
+      if (guid.str() == own_prefix) continue;  // our own beats
+      std::lock_guard<std::mutex> lock(mutex);
+      last_beat[guid.str()] = now;
+      if (auto it = names.find(guid.str()); it != names.end()) seen.insert(it->second);
+    }
+  }
+
+  // Writes a beat every alive_period until the bus is destroyed: from a thread of its own, so a process that
+  // is busy (a slow step, a long computation, a start-up barrier) is not taken for dead.
+  void run_beacon() {
+    msg::Alive beat;
+    std::unique_lock<std::mutex> lock(beacon_mutex);
+    while (!beacon_stop) {
+      beat.count(beat.count() + 1);
+      alive_writer->write(&beat);
+      beacon_cv.wait_for(lock, config.alive_period, [&] { return beacon_stop; });
+    }
+  }
+
+  void start_liveliness(dds::DataWriterQos wq, dds::DataReaderQos rq);
+
   void on_participant_discovery(dds::DomainParticipant*, rtps::ParticipantDiscoveryInfo&& info) override {
     std::ostringstream guid;
     guid << info.info.m_guid.guidPrefix;
@@ -308,19 +374,13 @@ struct DdsBus::Impl : public dds::DomainParticipantListener {
       add(info.info.default_locators.multicast, "user-multicast");
       peers[guid.str()] = std::move(locs);
       names[guid.str()] = info.info.m_participantName.to_string();
-      alive[info.info.m_participantName.to_string()] = true;
+      if (last_beat.count(guid.str())) seen.insert(names[guid.str()]);  // a beat came first
     } else if (info.status == rtps::ParticipantDiscoveryInfo::REMOVED_PARTICIPANT ||
                info.status == rtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT) {
+      // REMOVED: the peer deleted its participant (a clean exit): not alive from now on. DROPPED (lease
+      // expired) does not happen within a run (the lease is longer than any run, DESIGN.md).
       peers.erase(guid.str());
-      if (auto it = names.find(guid.str()); it != names.end()) {
-        // A restarted process is a new participant with the same name: the name stays alive while any
-        // participant of that name is.
-        const std::string name = it->second;
-        names.erase(it);
-        bool other = false;
-        for (const auto& [g, n] : names) other = other || n == name;
-        alive[name] = other;
-      }
+      last_beat.erase(guid.str());
     }
   }
 
@@ -398,6 +458,54 @@ DdsBus::DdsBus(const DdsConfig& config) : impl_(std::make_unique<Impl>()) {
     throw std::runtime_error(where + ": no data_reader profile '" + config.profile + "_reader'");
   }
   reliable_ = wq.reliability().kind == dds::RELIABLE_RELIABILITY_QOS;
+  impl_->start_liveliness(wq, rq);
+}
+
+// The liveliness beat's endpoints: the profile's writer and reader QoS (transports, liveliness) made best
+// effort, volatile, keep last 1, no data sharing (only the newest beat matters, and a dead writer's shared
+// memory is never read). Under DDS Security a participant not permitted to publish coopnav/Alive (the
+// rogue tool) goes without: nobody watches it.
+void DdsBus::Impl::start_liveliness(dds::DataWriterQos wq, dds::DataReaderQos rq) {
+  auto& d = *this;
+  {
+    std::ostringstream own;
+    own << d.participant->guid().guidPrefix;
+    d.own_prefix = own.str();
+  }
+  dds::TypeSupport type(new msg::AlivePubSubType());
+  if (type.register_type(d.participant) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("cannot register type " + type.get_type_name());
+  }
+  d.alive_topic = d.participant->create_topic(kAliveTopic, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+  if (!d.alive_topic) throw std::runtime_error(std::string("cannot create topic ") + kAliveTopic);
+  wq.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
+  wq.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+  wq.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  wq.history().depth = 1;
+  wq.resource_limits() = dds::ResourceLimitsQosPolicy();
+  wq.data_sharing().off();
+  rq.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
+  rq.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+  rq.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  rq.history().depth = 1;
+  rq.resource_limits() = dds::ResourceLimitsQosPolicy();
+  rq.data_sharing().off();
+  d.alive_listener = std::make_unique<Impl::AliveListener>(&d);
+  d.alive_reader = d.subscriber->create_datareader(d.alive_topic, rq, d.alive_listener.get(),
+                                                   dds::StatusMask::data_available());
+  d.alive_writer = d.publisher->create_datawriter(d.alive_topic, wq);
+  if (!d.alive_writer || !d.alive_reader) {
+    if (d.config.security_dir.empty()) throw std::runtime_error(std::string("cannot create the endpoints of ") + kAliveTopic);
+    spdlog::warn("{}: not permitted to use {}: its peers cannot watch its liveliness", d.config.participant_name,
+                 kAliveTopic);
+    return;
+  }
+  if (d.loss) {
+    const auto& e = d.alive_writer->guid().entityId.value;
+    d.loss->alive_writer = (std::uint32_t(e[0]) << 24) | (std::uint32_t(e[1]) << 16) | (std::uint32_t(e[2]) << 8) |
+                           std::uint32_t(e[3]);
+  }
+  d.beacon = std::thread([&d] { d.run_beacon(); });
 }
 
 DdsBus::~DdsBus() = default;
@@ -497,8 +605,17 @@ std::uint64_t DdsBus::injected_drops() const { return impl_->loss ? impl_->loss-
 std::uint64_t DdsBus::injected_passes() const { return impl_->loss ? impl_->loss->passes.load() : 0; }
 
 std::map<std::string, bool> DdsBus::participants_by_name() const {
+  const auto now = Clock::now();
   std::lock_guard<std::mutex> lock(impl_->mutex);
-  return impl_->alive;
+  std::map<std::string, bool> out;
+  for (const auto& name : impl_->seen) out[name] = false;
+  // A restarted process is a new participant with the same name: the name is alive while any participant
+  // of that name beats.
+  for (const auto& [guid, t] : impl_->last_beat) {
+    const auto it = impl_->names.find(guid);
+    if (it != impl_->names.end() && now - t <= impl_->config.alive_timeout) out[it->second] = true;
+  }
+  return out;
 }
 
 std::map<std::string, std::vector<std::string>> DdsBus::discovered_locators() const {

@@ -7,6 +7,7 @@
 // callbacks in poll(), on the caller's thread.
 #pragma once
 
+#include <chrono>
 #include <map>
 #include <cstdint>
 #include <functional>
@@ -50,10 +51,17 @@ struct DdsConfig {
   /// encryption) of every UDPv4 transport (Fast DDS' test_UDPv4 transport replaces them, as for the loss
   /// injection). Called on transport threads. Tests use it to check that payloads are encrypted.
   std::function<void(const unsigned char* data, std::size_t size)> wire_tap;
+  /// Liveliness (dds_bus.cpp): every participant writes a beat on kAliveTopic every `alive_period` from a
+  /// thread of its own; a peer is alive while its beats arrive, lost after `alive_timeout` without one.
+  std::chrono::milliseconds alive_period{100};
+  std::chrono::milliseconds alive_timeout{4000};  // as the participant lease was before (issue 13)
   /// Extra transport added in code (e.g. Fast DDS' test_UDPv4 transport for fault injection);
   /// type-erased std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface>.
   std::shared_ptr<void> extra_transport;
 };
+
+/// The topic of the liveliness beats (idl/Liveliness.idl).
+inline constexpr const char* kAliveTopic = "coopnav/Alive";
 
 /// Parses "FILE[:PROFILE]" as given to --qos. PROFILE defaults to "default".
 DdsConfig parse_qos_argument(const std::string& arg);
@@ -80,8 +88,9 @@ public:
   /// loopback-only tests read them from the other side of discovery.
   std::map<std::string, std::vector<std::string>> discovered_locators() const;
 
-  /// Every remote participant seen so far, by participant name, and whether it is still alive: false once
-  /// it left (removed) or its lease expired (dropped, e.g. after SIGKILL).
+  /// Every remote participant heard of so far (its liveliness beats), by participant name, and whether it is
+  /// still alive: false once it left (its participant removed) or no beat of it came for alive_timeout
+  /// (SIGKILL, a cut link). Not the DDS participant lease: that is longer than any run (DESIGN.md).
   std::map<std::string, bool> participants_by_name() const;
 
   /// True when the profile's writers are reliable (DDS repairs losses itself); false for best effort.
