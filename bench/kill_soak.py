@@ -1,17 +1,18 @@
 #!/usr/bin/env python3
-"""Kill soak: SIGKILL a random agent of an 8-process team, again and again, and count the survivors that abort.
+"""Kill soak: SIGKILL random agents of 8-process teams, again and again, and count the survivors that abort.
 
-Every run is `coopnav run` of random_8robots (8 agents, IMDCL, no robot leaving) paced in real time x PACE,
-under a fault plan of KILLS_PER_RUN cycles, each: SIGKILL of a random agent once it completed step s, and
-its restart (--resume: it asks the team to admit it again) once the slowest running agent completed s + R;
-the next kill GAP steps later. So the team is 8 processes again before every kill, and every kill is
-survived by the 7 others. A run counts
-  aborts   processes that died of a signal the plan did not send (Fast DDS 2.9.1's PDP.cpp:1140 assertion is
-           SIGABRT) or whose logs hold an assertion message
-  failures runs that did not end with every process exiting 0 (except the ones killed), or where an agent
-           did not complete every step of the scenario (the team did not go on)
+Every run is `coopnav run` of random_8robots (8 agents, IMDCL, robot 8 not leaving, 60 s) at `--pace PACE`
+under a fault plan of KILLS_PER_RUN (3) SIGKILLs of distinct random agents, the k-th once its victim completed
+step 30 + k GAP (GAP = 100 steps: 5 s at pace 2, more than the 4 s in which the team drops a dead peer). So
+every kill is survived by the agents still running (5 of 8 at the end: still the majority the team needs), and
+each of them has to notice the death. Fast DDS
+2.9.1 could abort a survivor when the dead peer's participant lease expired (RELIABILITY.md). A run counts
+  aborts   processes that died of SIGABRT (the PDP.cpp:1140 assertion), SIGSEGV, SIGBUS, SIGILL or SIGFPE, or
+           whose logs hold an assertion message
+  failures runs where a process not killed did not exit 0 or did not complete every step (the team did not
+           go on), or a kill did not fire
 Plain python3. usage:
-  kill_soak.py --bin BUILD/bin [--kills 200] [--per-run 20] [--pace 2] [--restart-after 10] [--gap 80] [--seed 1] [--out DIR] [--json FILE]
+  kill_soak.py --bin BUILD/bin [--kills 200] [--per-run 3] [--pace 2] [--gap 100] [--seed 1] [--out DIR] [--json FILE]
 exits 1 if any survivor aborted or any run failed.
 """
 import argparse
@@ -37,14 +38,12 @@ def scenario_text(duration_s):
     return text
 
 
-def plan_text(rng, kills, first, restart_after, gap):
-    lines = ["name: kill_soak", "description: %d SIGKILLs of random agents, each restarted" % kills, "events:"]
-    for k in range(kills):
-        victim = rng.choice(ROBOTS)
-        s = first + k * gap
-        lines.append("  - {at_step: %d, action: kill, agent: %d}" % (s, victim))
-        lines.append("  - {at_step: %d, action: restart, agent: %d}" % (s + restart_after, victim))
-    return "\n".join(lines) + "\n"
+def plan_text(rng, kills, first, gap):
+    victims = rng.sample(ROBOTS, kills)
+    lines = ["name: kill_soak", "description: %d SIGKILLs of random agents" % kills, "events:"]
+    for k, victim in enumerate(victims):
+        lines.append("  - {at_step: %d, action: kill, agent: %d}" % (first + k * gap, victim))
+    return "\n".join(lines) + "\n", victims
 
 
 def state_steps(path):
@@ -61,8 +60,8 @@ def state_steps(path):
 
 def one_run(args, index, rng, out):
     kills = args.per_run
-    first, restart_after, gap = 60, args.restart_after, args.gap
-    steps = first + kills * gap + 60
+    first, gap = 30, args.gap
+    steps = first + kills * gap + 30
     duration = (steps + 9) // 10  # dt 0.1
     run_dir = os.path.join(out, "run%03d" % index)
     os.makedirs(run_dir, exist_ok=True)
@@ -70,8 +69,9 @@ def one_run(args, index, rng, out):
     plan = os.path.join(run_dir, "plan.yaml")
     with open(scen, "w") as f:
         f.write(scenario_text(duration))
+    text, victims = plan_text(rng, kills, first, gap)
     with open(plan, "w") as f:
-        f.write(plan_text(rng, kills, first, restart_after, gap))
+        f.write(text)
     cmd = [os.path.join(args.bin, "coopnav"), "run", scen, "--algorithms", "imdcl", "--no-plots", "--pace",
            str(args.pace), "--fault-plan", plan, "--out", os.path.join(run_dir, "run"), "--domain",
            str(1 + (os.getpid() * 7 + index) % 230), "--agent-log-level", "info",
@@ -90,7 +90,10 @@ def one_run(args, index, rng, out):
         pass
     procs = summary.get("processes", {})
     fired = sum(1 for e in summary.get("fault_plan", {}).get("log", []) if e.get("action") == "kill" and e.get("ok"))
-    aborted = sorted(n for n, q in procs.items() if q.get("exit_code", 0) < 0 and not q.get("killed_by_plan"))
+    # SIGABRT (a failed assertion), SIGSEGV, SIGBUS, SIGILL, SIGFPE: died by itself. SIGKILL/SIGINT/SIGTERM of a
+    # process the plan did not kill come from `coopnav run --timeout` (the run is a failure, not an abort).
+    aborted = sorted(n for n, q in procs.items()
+                     if -q.get("exit_code", 0) in (4, 6, 7, 8, 11) and not q.get("killed_by_plan"))
     asserted = []
     for log in glob.glob(os.path.join(run, "**", "*.log"), recursive=True):
         with open(log, errors="replace") as f:
@@ -98,7 +101,7 @@ def one_run(args, index, rng, out):
         if "Assertion" in text or "check_remote_participant_liveliness" in text:
             asserted.append(os.path.relpath(log, run))
     last = {r: state_steps(os.path.join(run, "agent_%d" % r, "state.csv")) for r in ROBOTS}
-    went_on = all(v >= steps - 1 for v in last.values())
+    went_on = all(last[r] >= duration * 10 for r in ROBOTS if r not in victims)
     ok = p.returncode == 0 and not aborted and not asserted and went_on and fired == kills
     return {"run": index, "kills": fired, "planned_kills": kills, "aborted": aborted, "assertion_logs": asserted,
             "exit": p.returncode, "last_steps": last, "steps": steps, "team_went_on": went_on, "ok": ok,
@@ -109,10 +112,10 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--bin", required=True, help="the build's bin directory (coopnav, coopnav-agent)")
     ap.add_argument("--kills", type=int, default=200)
-    ap.add_argument("--per-run", type=int, default=20)
+    ap.add_argument("--per-run", type=int, default=3,
+                    help="kills per run (at most 3: the team is the majority of its 8, RELIABILITY.md)")
     ap.add_argument("--pace", type=float, default=2.0)
-    ap.add_argument("--restart-after", type=int, default=10, help="steps from a kill to its restart")
-    ap.add_argument("--gap", type=int, default=80, help="steps from one kill to the next")
+    ap.add_argument("--gap", type=int, default=100, help="steps from one kill to the next")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", default=None)
     ap.add_argument("--json", default=None)

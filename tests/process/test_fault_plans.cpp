@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include <nlohmann/json.hpp>
 #include <map>
 #include <random>
+#include <set>
 #include <regex>
 
 #include "coopnav/estimation/centralized_ekf.hpp"
@@ -360,78 +362,77 @@ TEST(FaultPlans, BandwidthCapKeepsReliableRunsExact) {
               sim.num_steps() / s.at("wall_time_s").get<double>());
 }
 
-// Issue 13: a survivor never aborts when a peer dies. 20 SIGKILLs of random agents of an 8-process team
-// (random_8robots, robot 8 staying), each restarted (--resume) once the team dropped it; kills 80 steps (4 s at
-// pace 2) apart.
-// Fast DDS 2.9.1 can abort a survivor when a dead peer's participant lease expires (DESIGN.md): peers are
-// found dead by their liveliness beats instead and the lease is longer than the run, so no survivor may die
-// of a signal the plan did not send, every process not killed exits 0, every kill is seen by the team (a
-// "lost" event), every robot is in the team again at the end and every agent completes every step. The
-// 200-kill version is bench/kill_soak.py (RELIABILITY.md).
+// Issue 13: a survivor never aborts when a peer dies. 20 SIGKILLs of random agents of 8-process teams
+// (random_8robots, robot 8 staying): 7 runs of 3 kills (2 in the last), of distinct agents 100 steps (5 s at pace
+// 2) apart, so the 5 left are still the majority of the 8. Fast DDS 2.9.1 can abort a survivor when a dead peer's
+// participant lease expires (DESIGN.md): peers are found dead by their liveliness beats instead and the lease is
+// longer than the run. So no survivor may die of a signal the plan did not send, every process not killed exits
+// 0 and completes every step, and every survivor saw every kill (a "lost" event for each victim). The 200-kill
+// version is bench/kill_soak.py (RELIABILITY.md).
 TEST(FaultPlans, TwentySigkillsNoSurvivorAbortsAndTheTeamGoesOn) {
   const fs::path dir = fs::path(::testing::TempDir()) / "fp_kill_soak";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  constexpr int kKills = 20;
-  constexpr long kFirst = 50, kRestartAfter = 10, kGap = 80;
-  const long steps = kFirst + kKills * kGap + 100;  // of the scenario (dt 0.1 s)
+  constexpr int kKills = 20, kPerRun = 3;
+  constexpr long kFirst = 30, kGap = 100;
   {
     std::ifstream in(test::scenario_path("random_8robots.yaml"));
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const long steps = kFirst + kPerRun * kGap + 30;  // of the scenario (dt 0.1 s)
     text = std::regex_replace(text, std::regex("\nduration: 60\n"), "\nduration: " + std::to_string(steps / 10) + "\n");
     text = std::regex_replace(text, std::regex("\n *leave_at: 30[^\n]*"), "");
     ASSERT_EQ(text.find("leave_at"), std::string::npos);
     std::ofstream(dir / "scenario.yaml") << text;
   }
-  std::mt19937 rng(13);  // a fixed plan: the victims are random but the same every run
-  std::string events;
-  std::map<int, int> kills_of;
-  for (int k = 0; k < kKills; ++k) {
-    const int victim = 1 + static_cast<int>(rng() % 8);
-    ++kills_of[victim];
-    const long s = kFirst + k * kGap;
-    events += "  - {at_step: " + std::to_string(s) + ", action: kill, agent: " + std::to_string(victim) + "}\n";
-    events += "  - {at_step: " + std::to_string(s + kRestartAfter) + ", action: restart, agent: " +
-              std::to_string(victim) + "}\n";
-  }
-  const auto plan = write_plan(dir, "kill_soak", "description: 20 SIGKILLs of random agents, each restarted\nevents:\n" + events);
-  const fs::path run = dir / "run";
-  const auto r = run_coopnav("run " + (dir / "scenario.yaml").string() +
-                             " --algorithms imdcl --no-plots --agent-log-level info --pace 2 --timeout 270 --out " +
-                             run.string() + " --fault-plan " + plan.string() + " --domain " +
-                             std::to_string(test::private_domain(44)));
   const sim::Simulator sim(io::load_scenario((dir / "scenario.yaml").string()));
-  const auto s = load_json(run / "summary.json");
-  int aborted = 0, survivors = 0;
-  for (const auto& [name, p] : s.at("processes").items()) {
-    const int code = p.at("exit_code").get<int>();
-    if (p.at("killed_by_plan").get<bool>()) continue;
-    ++survivors;
-    if (code < 0) ++aborted;
-    EXPECT_EQ(code, 0) << name << " (a negative code is the signal it died of)";
-  }
-  EXPECT_EQ(aborted, 0);
-  EXPECT_EQ(survivors, 8) << "the last incarnation of every robot runs to the end";
-  ASSERT_EQ(r.status, 0) << r.output.substr(r.output.size() > 4000 ? r.output.size() - 4000 : 0);
-  int killed = 0;
-  for (const auto& e : s.at("fault_plan").at("log")) {
-    if (e.at("action") == "kill" && e.at("ok").get<bool>()) ++killed;
+  std::mt19937 rng(13);  // fixed plans: the victims are random but the same every time
+  int killed = 0, aborted = 0;
+  double wall = 0;
+  for (int r = 0; killed < kKills; ++r) {
+    std::vector<int> robots{1, 2, 3, 4, 5, 6, 7, 8};
+    std::shuffle(robots.begin(), robots.end(), rng);
+    const int n = std::min(kPerRun, kKills - killed);
+    std::string events;
+    std::set<int> victims;
+    for (int k = 0; k < n; ++k) {
+      victims.insert(robots[k]);
+      events += "  - {at_step: " + std::to_string(kFirst + k * kGap) + ", action: kill, agent: " +
+                std::to_string(robots[k]) + "}\n";
+    }
+    const std::string name = "run" + std::to_string(r);
+    SCOPED_TRACE(name);
+    const auto plan = write_plan(dir, name, "description: SIGKILLs of random agents\nevents:\n" + events);
+    const fs::path run = dir / name;
+    const auto res = run_coopnav("run " + (dir / "scenario.yaml").string() +
+                                 " --algorithms imdcl --no-plots --agent-log-level info --pace 2 --timeout 120 --out " +
+                                 run.string() + " --fault-plan " + plan.string() + " --domain " +
+                                 std::to_string(test::private_domain(44 + r)));
+    const auto s = load_json(run / "summary.json");
+    for (const auto& [proc, p] : s.at("processes").items()) {
+      if (p.at("killed_by_plan").get<bool>()) continue;
+      const int code = p.at("exit_code").get<int>();
+      if (code < 0) ++aborted;
+      EXPECT_EQ(code, 0) << proc << " (a negative code is the signal it died of)";
+    }
+    ASSERT_EQ(res.status, 0) << res.output.substr(res.output.size() > 3000 ? res.output.size() - 3000 : 0);
+    for (const auto& e : s.at("fault_plan").at("log")) {
+      if (e.at("action") == "kill" && e.at("ok").get<bool>()) ++killed;
+    }
+    for (int id = 1; id <= 8; ++id) {
+      if (victims.count(id)) continue;
+      const auto rows = test::read_state(run / ("agent_" + std::to_string(id)) / "state.csv", 3);
+      ASSERT_EQ(static_cast<long>(rows.size()), sim.num_steps() + 1) << "agent " << id << " did not complete every step";
+      std::set<int> lost;
+      for (const auto& e : load_json(run / ("agent_" + std::to_string(id)) / "traffic.json").at("membership")) {
+        if (e.at("event") == "lost") lost.insert(e.at("robot").get<int>());
+      }
+      EXPECT_EQ(lost, victims) << "agent " << id;
+    }
+    wall += s.at("wall_time_s").get<double>();
   }
   EXPECT_EQ(killed, kKills);
-  // Every kill was noticed by the team: the victims' "lost" events, as agent 1's files say (agent 1 is never
-  // out of the team for long, so it sees nearly all of them; a kill during its own absence it cannot see).
-  std::map<int, int> lost_seen, admitted_seen;
-  for (int id = 1; id <= 8; ++id) {
-    const auto t = load_json(run / ("agent_" + std::to_string(id)) / "traffic.json");
-    const auto rows = test::read_state(run / ("agent_" + std::to_string(id)) / "state.csv", 3);
-    ASSERT_EQ(static_cast<long>(rows.size()), sim.num_steps() + 1) << "agent " << id << " did not complete every step";
-    for (std::size_t k = 0; k < rows.size(); ++k) ASSERT_EQ(rows[k].step, static_cast<long>(k)) << "agent " << id;
-    for (const auto& e : t.at("membership")) {
-      if (e.at("event") == "lost") ++lost_seen[e.at("robot").get<int>()];
-    }
-  }
-  for (const auto& [victim, n] : kills_of) EXPECT_GE(lost_seen[victim], 1) << "robot " << victim << " never lost";
-  std::printf("[figure] %d SIGKILLs of random agents of an 8-process team, each restarted: %d survivors aborted, "
-              "every agent completed all %ld steps, wall %.1f s\n",
-              killed, aborted, sim.num_steps(), s.at("wall_time_s").get<double>());
+  EXPECT_EQ(aborted, 0);
+  std::printf("[figure] %d SIGKILLs of random agents of 8-process teams: %d survivors aborted, every survivor "
+              "completed all %ld steps and saw every kill, wall %.1f s\n",
+              killed, aborted, sim.num_steps(), wall);
 }

@@ -237,6 +237,16 @@ void FaultInjector::tick(TeamControl& team) {
       const bool own = e.action == io::FaultAction::Kill && e.agent > 0;  // kill agent i at its own step
       due = (own ? team.steps_of(e.agent) : slowest_step()) >= *e.at_step;
     }
+    // A restart waits for the kill of that agent before it in the plan, and for its process to be gone: due by
+    // its step, it may otherwise come before the kill (the kill waits for the agent's own step).
+    if (due && e.action == io::FaultAction::Restart) {
+      bool killed = false;
+      for (std::size_t j = 0; j < i; ++j) {
+        const auto& k = plan_.events[j];
+        if (k.action == io::FaultAction::Kill && !k.center && k.agent == e.agent) killed = fired_[j];
+      }
+      due = killed && !team.running(e.agent);
+    }
     if (!due) continue;
     fired_[i] = true;
     fire(i, team);
