@@ -404,7 +404,7 @@ TEST(FaultPlans, TwentySigkillsNoSurvivorAbortsAndTheTeamGoesOn) {
     const auto plan = write_plan(dir, name, "description: SIGKILLs of random agents\nevents:\n" + events);
     const fs::path run = dir / name;
     const auto res = run_coopnav("run " + (dir / "scenario.yaml").string() +
-                                 " --algorithms imdcl --no-plots --agent-log-level info --pace 2 --timeout 120 --out " +
+                                 " --algorithms imdcl --no-plots --agent-log-level info --pace 2 --timeout 60 --out " +
                                  run.string() + " --fault-plan " + plan.string() + " --domain " +
                                  std::to_string(test::private_domain(44 + r)));
     const auto s = load_json(run / "summary.json");
@@ -423,7 +423,8 @@ TEST(FaultPlans, TwentySigkillsNoSurvivorAbortsAndTheTeamGoesOn) {
       const auto rows = test::read_state(run / ("agent_" + std::to_string(id)) / "state.csv", 3);
       ASSERT_EQ(static_cast<long>(rows.size()), sim.num_steps() + 1) << "agent " << id << " did not complete every step";
       std::set<int> lost;
-      for (const auto& e : load_json(run / ("agent_" + std::to_string(id)) / "traffic.json").at("membership")) {
+      const auto traffic = load_json(run / ("agent_" + std::to_string(id)) / "traffic.json");
+      for (const auto& e : traffic.at("membership")) {
         if (e.at("event") == "lost") lost.insert(e.at("robot").get<int>());
       }
       EXPECT_EQ(lost, victims) << "agent " << id;
