@@ -10,11 +10,15 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <map>
+#include <random>
+#include <set>
 #include <regex>
 
 #include "coopnav/estimation/centralized_ekf.hpp"
@@ -356,4 +360,80 @@ TEST(FaultPlans, BandwidthCapKeepsReliableRunsExact) {
               "in-process run (max rel dev %.1e), wall %.1f s (%.0f steps/s)\n",
               sim.num_steps(), worst, s.at("wall_time_s").get<double>(),
               sim.num_steps() / s.at("wall_time_s").get<double>());
+}
+
+// Issue 13: a survivor never aborts when a peer dies. 20 SIGKILLs of random agents of 8-process teams
+// (random_8robots, robot 8 staying): 7 runs of 3 kills (2 in the last), of distinct agents 100 steps (5 s at pace
+// 2) apart, so the 5 left are still the majority of the 8. Fast DDS 2.9.1 can abort a survivor when a dead peer's
+// participant lease expires (DESIGN.md): peers are found dead by their liveliness beats instead and the lease is
+// longer than the run. So no survivor may die of a signal the plan did not send, every process not killed exits
+// 0 and completes every step, and every survivor saw every kill (a "lost" event for each victim). The 200-kill
+// version is bench/kill_soak.py (RELIABILITY.md).
+TEST(FaultPlans, TwentySigkillsNoSurvivorAbortsAndTheTeamGoesOn) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "fp_kill_soak";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  constexpr int kKills = 20, kPerRun = 3;
+  constexpr long kFirst = 30, kGap = 100;
+  {
+    std::ifstream in(test::scenario_path("random_8robots.yaml"));
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const long steps = kFirst + kPerRun * kGap + 30;  // of the scenario (dt 0.1 s)
+    text = std::regex_replace(text, std::regex("\nduration: 60\n"), "\nduration: " + std::to_string(steps / 10) + "\n");
+    text = std::regex_replace(text, std::regex("\n *leave_at: 30[^\n]*"), "");
+    ASSERT_EQ(text.find("leave_at"), std::string::npos);
+    std::ofstream(dir / "scenario.yaml") << text;
+  }
+  const sim::Simulator sim(io::load_scenario((dir / "scenario.yaml").string()));
+  std::mt19937 rng(13);  // fixed plans: the victims are random but the same every time
+  int killed = 0, aborted = 0;
+  double wall = 0;
+  for (int r = 0; killed < kKills; ++r) {
+    std::vector<int> robots{1, 2, 3, 4, 5, 6, 7, 8};
+    std::shuffle(robots.begin(), robots.end(), rng);
+    const int n = std::min(kPerRun, kKills - killed);
+    std::string events;
+    std::set<int> victims;
+    for (int k = 0; k < n; ++k) {
+      victims.insert(robots[k]);
+      events += "  - {at_step: " + std::to_string(kFirst + k * kGap) + ", action: kill, agent: " +
+                std::to_string(robots[k]) + "}\n";
+    }
+    const std::string name = "run" + std::to_string(r);
+    SCOPED_TRACE(name);
+    const auto plan = write_plan(dir, name, "description: SIGKILLs of random agents\nevents:\n" + events);
+    const fs::path run = dir / name;
+    const auto res = run_coopnav("run " + (dir / "scenario.yaml").string() +
+                                 " --algorithms imdcl --no-plots --agent-log-level info --pace 2 --timeout 60 --out " +
+                                 run.string() + " --fault-plan " + plan.string() + " --domain " +
+                                 std::to_string(test::private_domain(44 + r)));
+    const auto s = load_json(run / "summary.json");
+    for (const auto& [proc, p] : s.at("processes").items()) {
+      if (p.at("killed_by_plan").get<bool>()) continue;
+      const int code = p.at("exit_code").get<int>();
+      if (code < 0) ++aborted;
+      EXPECT_EQ(code, 0) << proc << " (a negative code is the signal it died of)";
+    }
+    ASSERT_EQ(res.status, 0) << res.output.substr(res.output.size() > 3000 ? res.output.size() - 3000 : 0);
+    for (const auto& e : s.at("fault_plan").at("log")) {
+      if (e.at("action") == "kill" && e.at("ok").get<bool>()) ++killed;
+    }
+    for (int id = 1; id <= 8; ++id) {
+      if (victims.count(id)) continue;
+      const auto rows = test::read_state(run / ("agent_" + std::to_string(id)) / "state.csv", 3);
+      ASSERT_EQ(static_cast<long>(rows.size()), sim.num_steps() + 1) << "agent " << id << " did not complete every step";
+      std::set<int> lost;
+      const auto traffic = load_json(run / ("agent_" + std::to_string(id)) / "traffic.json");
+      for (const auto& e : traffic.at("membership")) {
+        if (e.at("event") == "lost") lost.insert(e.at("robot").get<int>());
+      }
+      EXPECT_EQ(lost, victims) << "agent " << id;
+    }
+    wall += s.at("wall_time_s").get<double>();
+  }
+  EXPECT_EQ(killed, kKills);
+  EXPECT_EQ(aborted, 0);
+  std::printf("[figure] %d SIGKILLs of random agents of 8-process teams: %d survivors aborted, every survivor "
+              "completed all %ld steps and saw every kill, wall %.1f s\n",
+              killed, aborted, sim.num_steps(), wall);
 }
