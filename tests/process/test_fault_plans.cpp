@@ -370,9 +370,8 @@ TEST(FaultPlans, BandwidthCapKeepsReliableRunsExact) {
 // 0 and completes every step, and every survivor saw every kill (a "lost" event for each victim). The 200-kill
 // version is bench/kill_soak.py (RELIABILITY.md).
 TEST(FaultPlans, TwentySigkillsNoSurvivorAbortsAndTheTeamGoesOn) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "fp_kill_soak";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const test::TestDir dir_dir("fp_kill_soak");
+  const fs::path& dir = dir_dir.path();
   constexpr int kKills = 20, kPerRun = 3;
   constexpr long kFirst = 30, kGap = 100;
   {

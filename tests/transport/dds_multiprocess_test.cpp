@@ -102,9 +102,12 @@ TEST(DdsMultiProcess, SigkilledPeerIsLostByItsBeatsNotByTheLease) {
     config.participant_name = "coopnav-watcher";
     coopnav::transport::DdsBus bus(config);
     const std::string probe = std::string(COOPNAV_BINARY_DIR) + "/bin/coopnav-dds-probe";
-    const std::string log = ::testing::TempDir() + "/probe_idle_" + profile + ".log";
+    const coopnav::test::TestDir tmp(std::string("probe_idle_") + profile);
+    const std::string log = (tmp / "probe.log").string();
+    // The probe in the bus's team (partition): its beats travel only there.
     std::vector<std::string> args = {probe, "--qos", coopnav::test::profiles_file() + ":" + profile, "--id", "2",
-                                     "--team", "2", "--domain", std::to_string(domain), "--idle", "120"};
+                                     "--team", "2", "--domain", std::to_string(domain), "--team-name",
+                                     coopnav::test::private_team(), "--idle", "120"};
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
