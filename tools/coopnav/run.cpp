@@ -24,6 +24,7 @@
 #include "coopnav/io/fault_plan.hpp"
 #include "coopnav/process/fault_injector.hpp"
 #include "coopnav/process/launcher.hpp"
+#include "coopnav/process/process.hpp"
 #include "coopnav/process/team_source.hpp"
 #include "coopnav/protocol/agent_node.hpp"
 #include "coopnav/sim/simulator.hpp"
@@ -437,14 +438,7 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--team", o->team,
                   "team name: the DDS partition of every process (default: a fresh run-<hex> per run, so runs "
                   "sharing a domain never hear each other)")
-      ->check([](const std::string& t) {
-        try {
-          transport::check_team_name(t);
-          return std::string();
-        } catch (const std::exception& e) {
-          return std::string(e.what());
-        }
-      });
+      ->check(process::team_option_error);
   cmd->add_option("--run", o->source.run, "Monte Carlo run index (noise streams)");
   cmd->add_option("--pace", o->pace, "0: lockstep as fast as possible; f > 0: real time x f");
   cmd->add_option("--timeout", o->timeout_s, "kill everything after this many seconds");

@@ -14,20 +14,22 @@
 
 namespace coopnav::process {
 
+std::string team_option_error(const std::string& team) {
+  try {
+    transport::check_team_name(team);
+    return {};
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
+
 void add_dds_options(CLI::App& app, DdsCliOptions& o) {
   app.add_option("--qos", o.qos, "DDS QoS profiles FILE[:PROFILE] (default: configs/qos/profiles.xml:default)");
   app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--team", o.team,
                  "team (run id): the DDS partition of every writer and reader; processes of other teams on the same "
                  "domain are ignored (coopnav run and the launcher give every run its own)")
-      ->check([](const std::string& t) {
-        try {
-          transport::check_team_name(t);
-          return std::string();
-        } catch (const std::exception& e) {
-          return std::string(e.what());
-        }
-      });
+      ->check(team_option_error);
   app.add_option("--dds-interface", o.interface_address,
                  "the only IPv4 address to use (profile 'namespace': agents in network namespaces)");
   app.add_option("--dds-peers", o.peers, "unicast discovery peers (IPv4 addresses)")->delimiter(',');

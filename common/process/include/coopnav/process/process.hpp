@@ -27,6 +27,8 @@ struct DdsCliOptions {
 
 /// --qos, --domain, --team, --dds-interface, --dds-peers, --dds-loss, --dds-loss-seed, --dds-security.
 void add_dds_options(CLI::App& app, DdsCliOptions& options);
+/// CLI11 check of a --team value: "" when valid, else why (transport::check_team_name).
+std::string team_option_error(const std::string& team);
 
 /// The DdsConfig of a participant named `name` with participant id `participant_id` (-1: automatic).
 transport::DdsConfig dds_config(const DdsCliOptions& options, int participant_id, const std::string& name);
