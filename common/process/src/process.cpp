@@ -105,10 +105,19 @@ PeerMonitor::PeerMonitor(const transport::DdsBus& bus, std::map<std::string, int
 std::vector<int> PeerMonitor::newly_lost() {
   std::vector<int> out;
   const auto seen = bus_.participants_by_name();
-  const bool startup_over = std::chrono::steady_clock::now() - start_ > startup_timeout_;
+  const auto now = std::chrono::steady_clock::now();
+  const bool startup_over = now - start_ > startup_timeout_;
   for (const auto& [name, id] : peers_) {
     if (lost_.count(id)) continue;
     auto it = seen.find(name);
+    const bool alive = it != seen.end() && it->second;
+    if (auto r = readmitted_at_.find(id); r != readmitted_at_.end()) {
+      if (alive || now - r->second > startup_timeout_) {
+        readmitted_at_.erase(r);
+      } else {
+        continue;  // readmitted, its beats not heard yet
+      }
+    }
     const bool gone = it == seen.end() ? startup_over : !it->second;
     if (gone) {
       lost_.insert(id);

@@ -59,8 +59,12 @@ public:
   /// Peers lost since the last call.
   std::vector<int> newly_lost();
   const std::set<int>& lost() const { return lost_; }
-  /// A lost peer is back in the team (rejoined): it can be lost again.
-  void readmit(int id) { lost_.erase(id); }
+  /// A lost peer is back in the team (rejoined): it can be lost again, once it has been heard alive (its first
+  /// liveliness beat can come after its first data: a restarted process) or when the start-up timeout passes
+  /// without a beat.
+  void readmit(int id) {
+    if (lost_.erase(id)) readmitted_at_[id] = std::chrono::steady_clock::now();
+  }
 
 private:
   const transport::DdsBus& bus_;
@@ -68,6 +72,7 @@ private:
   std::chrono::steady_clock::time_point start_;
   std::chrono::milliseconds startup_timeout_;
   std::set<int> lost_;
+  std::map<int, std::chrono::steady_clock::time_point> readmitted_at_;  // not heard alive since its readmission
 };
 
 }  // namespace coopnav::process
