@@ -204,17 +204,29 @@ int main(int argc, char** argv) {
       }
       if (step.odometry.empty()) throw std::runtime_error("no odometry at step " + std::to_string(step.step));
       node->start_step(step.odometry.front(), step.measurements);
+      // Progress is the node's (what it waits for changed), not the arrival of samples: in a stuck team the
+      // peers' repair requests keep arriving, and counting them hid the stall from both timers.
       auto progress = Clock::now();
-      auto last_repair = progress;
+      auto last_repair = progress, last_report = progress;
+      std::string waiting_for = node->status();
       const auto step_start = Clock::now();
       const auto repair_period = std::chrono::duration<double>(repair_after);
       while (!node->step_done()) {
         if (g_stop) throw std::runtime_error("interrupted");
-        if (bus.poll(std::chrono::milliseconds(5)) > 0) progress = Clock::now();
+        bus.poll(std::chrono::milliseconds(5));
         check_peers();
+        if (auto now_waiting = node->status(); now_waiting != waiting_for) {
+          waiting_for = std::move(now_waiting);
+          progress = Clock::now();
+        }
         if (repair_after > 0 && Clock::now() - std::max(progress, last_repair) > repair_period) {
           node->request_repair();
           last_repair = Clock::now();
+        }
+        if (Clock::now() - std::max(progress, last_report) > std::chrono::seconds(5)) {
+          spdlog::warn("agent {}: no progress for {:.0f} s: {}", id,
+                       std::chrono::duration<double>(Clock::now() - progress).count(), waiting_for);
+          last_report = Clock::now();
         }
         if (node->joining() && Clock::now() - step_start > std::chrono::duration<double>(join_timeout)) {
           node->give_up_joining();

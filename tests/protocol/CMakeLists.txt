@@ -2,3 +2,5 @@ coopnav_add_gtest(NAME test_protocol SOURCES test_team_runner.cpp
   LIBS coopnav_protocol coopnav_io LABELS protocol)
 coopnav_add_gtest(NAME test_protocol_faults SOURCES test_protocol_faults.cpp
   LIBS coopnav_protocol coopnav_io LABELS protocol)
+coopnav_add_gtest(NAME test_protocol_deaths SOURCES test_protocol_deaths.cpp
+  LIBS coopnav_protocol coopnav_io LABELS protocol)

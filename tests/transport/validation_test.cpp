@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include "coopnav/transport/convert.hpp"
@@ -305,4 +306,47 @@ TEST(Validation, SequenceGapsCountMissedSamples) {
   // A restart (new incarnation) starts again at 1: no gap.
   EXPECT_FALSE(v.check(good_update((std::uint64_t{7} << 32) | 1)));
   EXPECT_EQ(v.sequence_gaps(), 5u);
+}
+
+TEST(Validation, DropReports) {
+  transport::MessageValidator v(team3());
+  std::uint64_t seq = 1;
+  auto good = [&] {
+    msg::DropReport d;
+    d.sender(1);
+    d.seq(seq++);
+    d.step(4);
+    d.stamp(0.4);
+    d.decision(true);
+    d.robots({3});
+    d.hb_robot({3});
+    d.hb_step({4});
+    d.hb_updates({2});
+    d.slot_robot({3});
+    d.slot_step({4});
+    d.slot_order({5});
+    return d;
+  };
+  EXPECT_FALSE(v.check(good()));
+  using Edit = std::function<void(msg::DropReport&)>;
+  const std::vector<std::pair<Edit, std::string>> bad = {
+      {[](msg::DropReport& d) { d.robots({}); }, "wrong_size"},           // drops nobody
+      {[](msg::DropReport& d) { d.robots({2, 3, 4}); }, "wrong_size"},    // as many as the team
+      {[](msg::DropReport& d) { d.robots({9}); }, "unknown_robot"},
+      {[](msg::DropReport& d) { d.robots({3, 2}); }, "bad_value"},        // not ascending
+      {[](msg::DropReport& d) { d.robots({1}); }, "bad_value"},           // the sender itself
+      {[](msg::DropReport& d) { d.hb_step({4, 5}); }, "wrong_size"},      // columns of different lengths
+      {[](msg::DropReport& d) { d.slot_order({}); }, "wrong_size"},
+      {[](msg::DropReport& d) { d.hb_robot({2}); }, "bad_value"},         // a Heartbeat of a robot not dropped
+      {[](msg::DropReport& d) { d.slot_step({9}); }, "bad_value"},        // outside steps 4..6
+      {[](msg::DropReport& d) { d.hb_step({3}); }, "bad_value"},
+      {[](msg::DropReport& d) { d.step(-1); }, "bad_value"},
+  };
+  for (const auto& [edit, category] : bad) {
+    auto d = good();
+    edit(d);
+    const auto r = v.check(d);
+    ASSERT_TRUE(r) << category;
+    EXPECT_EQ(r->category, category) << r->detail;
+  }
 }

@@ -4,6 +4,7 @@
 #include <sstream>
 #include <utility>
 #include <stdexcept>
+#include <tuple>
 
 #include "coopnav/estimation/dead_reckoning.hpp"
 #include "coopnav/estimation/imdcl_alt_agent.hpp"
@@ -177,7 +178,9 @@ public:
     validator.subscribe<msg::LandmarkMessage>(bus, [this](const msg::LandmarkMessage& l) { on_landmark(l); });
     validator.subscribe<SlotMessage>(bus, [this](const SlotMessage& s) { on_slot(s); });
     validator.subscribe<msg::RepairRequest>(bus, [this](const msg::RepairRequest& r) { on_repair(r); });
+    validator.subscribe<msg::DropReport>(bus, [this](const msg::DropReport& r) { on_drop_report(r); });
     out_.prepare<msg::RepairRequest>();
+    out_.prepare<msg::DropReport>();
     out_.prepare<msg::Heartbeat>();
     out_.prepare<msg::LandmarkRequest>();
     out_.prepare<msg::LandmarkMessage>();
@@ -264,17 +267,6 @@ public:
       }
       return;
     }
-    // Leader: a removal put off to the next step (this step could finish without the robot) that is still
-    // not done two calls later: the step is stuck on it after all (e.g. a landmark-message it owed), so now.
-    if (!joining_ && leads() && !removals_announced()) {
-      if (idle_step_ != step_) {
-        idle_step_ = step_;
-        idle_in_step_ = 0;
-      } else if (++idle_in_step_ >= 2) {
-        spdlog::warn("agent {}: step {} does not finish; drops its lost peers now", id_, step_);
-        announce_removals();
-      }
-    }
     if (last_snapshot_) {
       const int r = static_cast<int>(last_snapshot_->admitted());
       const long first = static_cast<long>(last_snapshot_->step()) + 1;
@@ -316,7 +308,12 @@ public:
       // at most one step ahead of the leader, so we never start a step a member has announced.
       return step_ + 1 < max_seen_step_;
     }
-    return slots_known_ && next_order_ == total_slots_;
+    // A drop of this step not decided yet may still count a slot this node skipped, or skip one it applied.
+    if (!(slots_known_ && next_order_ == total_slots_)) return false;
+    for (const auto& call : frozen_) {
+      if (call.step <= step_) return false;
+    }
+    return true;
   }
 
   StepEstimate estimate() const override { return {step_, t_, estimator_.x(), estimator_.P()}; }
@@ -334,9 +331,7 @@ public:
     }
     if (leads()) {
       spdlog::warn("agent {}: lost peer {} at step {}; as the team's leader it drops it for everyone", id_, id, step_);
-      // Now, unless the step can finish without it: then from the next step (its regular Heartbeat), which
-      // leaves no agent applying a slot of this step that another one skips.
-      if (!slots_known_ || !suspect_slots_in()) announce_removals();
+      announce_removals();
     } else {
       spdlog::warn("agent {}: lost peer {} at step {} (liveliness); waiting for the team's leader to confirm", id_, id,
                    step_);
@@ -402,6 +397,8 @@ private:
       admit_at_[h.step() + 1].insert(static_cast<int>(h.admit()));
     }
     if (request) return;
+    // A robot this node has reported on in a drop takes part in none of the drop's steps but as decided.
+    if (from != id_ && dropping(from, static_cast<long>(h.step()))) return;
     // Recorded for every member, live or not: a robot admitted from step k may announce k before this
     // node has started k (compute_slots only reads live members).
     if (h.done()) {
@@ -415,7 +412,7 @@ private:
       readmitted_.push_back(from);
       spdlog::info("agent {}: peer {} is alive after all (Heartbeat of step {})", id_, from, h.step());
     }
-    if (!h.removed().empty() && live_.count(from)) on_removals(from, static_cast<long>(h.step()), h.removed());
+    if (!h.removed().empty() && live_.count(from)) on_call(from, static_cast<long>(h.step()), h.removed());
     if (!joining_) advance();
   }
 
@@ -427,8 +424,20 @@ private:
     return it != member_since_.end() && k < it->second;
   }
 
-  /// The removals a member announced for step k (its view as the team's leader).
-  void on_removals(int from, long k, const std::vector<uint32_t>& removed) {
+  // --- dropping robots (RELIABILITY.md, "A robot dropped in the middle of a step"; idl/Runtime.idl) ---
+
+  /// True if `robot`'s messages of step k are no longer taken first-hand: this node reported on it in a drop
+  /// of a step <= k that is not decided yet, or the team dropped it at a step <= k.
+  bool dropping(int robot, long k) const {
+    for (const auto& call : frozen_) {
+      if (call.robots.count(robot) && k >= call.step) return true;
+    }
+    const auto it = dropped_at_.find(robot);
+    return it != dropped_at_.end() && k >= it->second;
+  }
+
+  /// The leader (in `from`'s view) drops `removed` from step k on: report what this node holds of them.
+  void on_call(int from, long k, const std::vector<uint32_t>& removed) {
     if (std::find(removed.begin(), removed.end(), static_cast<uint32_t>(id_)) != removed.end()) {
       if (k >= member_from_ && !joining_) {
         spdlog::warn("agent {}: robot {} dropped it from the team at step {}", id_, from, k);
@@ -436,22 +445,170 @@ private:
       }
       return;
     }
-    // A late one (for a step this node has finished) counts for the current step.
-    auto& mine = removals_[std::max(k, step_)][from];
-    for (uint32_t r : removed) mine.insert(static_cast<int>(r));
-    if (slots_known_ && k <= step_) {
-      // Too late to leave the step's slots out: they are skipped, as for a robot lost in the middle of a step.
-      for (uint32_t r : removed) drop_mid_step(static_cast<int>(r));
+    std::set<int> robots;
+    for (uint32_t r : removed) robots.insert(static_cast<int>(r));
+    bool open = false;  // a robot still in the team: the call is not decided for this node yet
+    for (int r : robots) open = open || live_.count(r);
+    if (!open) {
+      // Decided already (a copy of the call, or one that crossed the decision): nothing to freeze, but the
+      // leader may wait for this node's report if it missed the decision's reports.
+      if (from != id_) publish_report(k, robots);
+      return;
+    }
+    // Every undecided call stays frozen (two robots that each lead in their own view may both call).
+    const bool known = std::any_of(frozen_.begin(), frozen_.end(),
+                                   [&](const Drop& c) { return c.step == k && c.robots == robots; });
+    if (!known) {
+      frozen_.push_back({k, robots});
+      spdlog::info("agent {}: robot {} drops {} robot(s) at step {}; reporting what it holds of them", id_, from,
+                   robots.size(), k);
+    }
+    publish_report(k, robots);
+  }
+
+  /// What this node holds of `robots` for steps >= k: Heartbeats and update slots, received or applied; for
+  /// a robot the team has dropped already, what the team counted of it.
+  void publish_report(long k, const std::set<int>& robots) {
+    msg::DropReport r;
+    r.decision(false);
+    for (int robot : robots) r.robots().push_back(static_cast<uint32_t>(robot));
+    std::set<std::pair<int, long>> hb;                    // (robot, step)
+    std::set<std::tuple<long, long, int>> slots;          // (step, order, robot)
+    auto add_hb = [&](int robot, long step, long n) {
+      if (hb.insert({robot, step}).second) {
+        r.hb_robot().push_back(static_cast<uint32_t>(robot));
+        r.hb_step().push_back(step);
+        r.hb_updates().push_back(static_cast<uint32_t>(n));
+      }
+    };
+    for (int robot : robots) {
+      for (long step = k; step <= k + 2; ++step) {
+        if (auto a = announced_.find(step); a != announced_.end() && a->second.count(robot)) {
+          add_hb(robot, step, a->second.at(robot));
+        } else if (auto p = counts_.find(step); p != counts_.end() && p->second.count(robot)) {
+          add_hb(robot, step, p->second.at(robot));
+        }
+      }
+    }
+    for (const auto& [key, held] : applied_slots_) {
+      if (key.first >= k && robots.count(held.first)) slots.insert({key.first, key.second, held.first});
+    }
+    for (const auto& [key, slot] : slots_) {
+      int master = static_cast<int>(slot.sender());
+      if (key.first == step_ && slots_known_) master = slot_master(key.second);
+      if (key.first >= k && robots.count(master)) slots.insert({key.first, key.second, master});
+    }
+    for (const auto& [key, master] : counted_slots_) {
+      if (key.first >= k && robots.count(master)) slots.insert({key.first, key.second, master});
+    }
+    for (const auto& [step, order, robot] : slots) {
+      r.slot_robot().push_back(static_cast<uint32_t>(robot));
+      r.slot_step().push_back(step);
+      r.slot_order().push_back(static_cast<uint32_t>(order));
+    }
+    out_.publish(r, k, t_);
+  }
+
+  void on_drop_report(const msg::DropReport& m) {
+    if (joining_) return;
+    const int from = static_cast<int>(m.sender());
+    const long k = static_cast<long>(m.step());
+    std::set<int> robots;
+    for (uint32_t r : m.robots()) robots.insert(static_cast<int>(r));
+    if (m.decision()) {
+      if (live_.count(from) && !robots.count(id_)) apply_decision(m, robots);
+      return;
+    }
+    // Leader: collect the reports of the drop it called; a report for a drop it has decided means the
+    // member missed the decision.
+    if (flush_ && flush_->step == k && flush_->robots == robots) {
+      flush_->reports[from] = m;
+      try_decide();
+    } else if (last_decision_ && static_cast<long>(last_decision_->step()) == k && from != id_) {
+      std::set<int> decided(last_decision_->robots().begin(), last_decision_->robots().end());
+      if (decided == robots) resend(*last_decision_, k);
     }
   }
 
-  void drop_mid_step(int id) {
-    if (!live_.count(id) || id == id_) return;
-    for (long o = next_order_; o < total_slots_; ++o) {
-      if (slot_master(o) == id && !slots_.count({step_, o})) slots_[{step_, o}] = Traits::skip(id);
+  /// Leader: once every member but the dropped robots has reported, the union is the decision.
+  void try_decide() {
+    for (int m : live_) {
+      if (!flush_->robots.count(m) && !flush_->reports.count(m)) return;
     }
-    mark_lost(id);
-    pending_removal_.insert(id);
+    msg::DropReport d;
+    d.decision(true);
+    for (int r : flush_->robots) d.robots().push_back(static_cast<uint32_t>(r));
+    std::map<std::pair<int, long>, uint32_t> hb;
+    std::set<std::tuple<long, uint32_t, uint32_t>> slots;  // (step, order, robot)
+    for (const auto& [_, rep] : flush_->reports) {
+      for (std::size_t i = 0; i < rep.hb_robot().size(); ++i) {
+        hb[{static_cast<int>(rep.hb_robot()[i]), static_cast<long>(rep.hb_step()[i])}] = rep.hb_updates()[i];
+      }
+      for (std::size_t i = 0; i < rep.slot_robot().size(); ++i) {
+        slots.insert({static_cast<long>(rep.slot_step()[i]), rep.slot_order()[i], rep.slot_robot()[i]});
+      }
+    }
+    for (const auto& [key, n] : hb) {
+      d.hb_robot().push_back(static_cast<uint32_t>(key.first));
+      d.hb_step().push_back(key.second);
+      d.hb_updates().push_back(n);
+    }
+    for (const auto& [step, order, robot] : slots) {
+      d.slot_robot().push_back(robot);
+      d.slot_step().push_back(step);
+      d.slot_order().push_back(order);
+    }
+    const long k = flush_->step;
+    spdlog::warn("agent {}: drop of step {} decided from {} reports: {} Heartbeat(s) and {} update slot(s) of the "
+                 "dropped robots count", id_, k, flush_->reports.size(), d.hb_robot().size(), d.slot_robot().size());
+    flush_.reset();
+    d.step(k);
+    d.stamp(t_);
+    last_decision_ = d;
+    out_.publish(d, k, t_);  // applied when it comes back, as every member applies it
+  }
+
+  /// Every member: the team counts exactly what the decision lists of the dropped robots.
+  void apply_decision(const msg::DropReport& d, const std::set<int>& robots) {
+    const long k = static_cast<long>(d.step());
+    for (std::size_t i = 0; i < d.hb_robot().size(); ++i) {
+      counted_hb_[static_cast<long>(d.hb_step()[i])][static_cast<int>(d.hb_robot()[i])] = d.hb_updates()[i];
+    }
+    for (std::size_t i = 0; i < d.slot_robot().size(); ++i) {
+      counted_slots_[{static_cast<long>(d.slot_step()[i]), static_cast<long>(d.slot_order()[i])}] =
+          static_cast<int>(d.slot_robot()[i]);
+    }
+    for (int r : robots) {
+      if (!live_.count(r) || r == id_) continue;
+      long last = k - 1;  // the last step the robot is in: up to its last counted Heartbeat
+      while (counted_hb_.count(last + 1) && counted_hb_.at(last + 1).count(r)) ++last;
+      dropped_at_[r] = k;
+      mark_lost(r);
+      remove_after_[std::max(last, step_)].insert(r);
+    }
+    // Calls about robots that are all out now are decided (for this node).
+    frozen_.erase(std::remove_if(frozen_.begin(), frozen_.end(),
+                                 [&](const Drop& c) {
+                                   return std::none_of(c.robots.begin(), c.robots.end(),
+                                                       [&](int r) { return live_.count(r) > 0; });
+                                 }),
+                  frozen_.end());
+    ask_for_counted_slots();
+    advance();
+  }
+
+  /// Slots the team counts that this node lacks: anyone who holds one sends it (on_repair).
+  void ask_for_counted_slots() {
+    for (const auto& [key, master] : counted_slots_) {
+      if (key.first < step_ || (key.first == step_ && slots_known_ && key.second < next_order_)) continue;
+      if (slots_.count(key) || applied_slots_.count(key)) continue;
+      msg::RepairRequest q;
+      q.robot(static_cast<uint32_t>(master));
+      q.wants_heartbeat(false);
+      q.order(static_cast<uint32_t>(key.second));
+      out_.publish(q, key.first, t_);
+      ++repairs_requested_;
+    }
   }
 
   void mark_lost(int id) {
@@ -497,6 +654,8 @@ private:
     const long k = static_cast<long>(s.step()), o = static_cast<long>(s.order());
     // A copy sent again (repair) of a slot already applied is dropped.
     if (!joining_ && (k < step_ || (k == step_ && slots_known_ && o < next_order_))) return;
+    // First-hand from a robot being dropped: only what the team counts (a relayed copy comes from a member).
+    if (dropping(static_cast<int>(s.sender()), k) && !counted_slots_.count({k, o})) return;
     slots_.emplace(std::make_pair(k, o), s);
     advance();
   }
@@ -508,12 +667,21 @@ private:
     if (joining_) return;
     const long k = static_cast<long>(r.step());
     const int robot = static_cast<int>(r.robot());
-    // A robot this node dropped at k: its Heartbeat of k says so (the asker may have missed it).
     if (robot != id_) {
+      // A robot this node dropped at k: its Heartbeat of k says so (the asker may have missed it).
       auto it = sent_heartbeats_.find(k);
-      if (it != sent_heartbeats_.end() &&
+      if (r.wants_heartbeat() && it != sent_heartbeats_.end() &&
           std::count(it->second.removed().begin(), it->second.removed().end(), static_cast<uint32_t>(robot))) {
         resend(it->second, k);
+      }
+      // A slot of a robot being dropped that the team counts: whoever holds it sends it.
+      const std::pair<long, long> key{k, static_cast<long>(r.order())};
+      if (!r.wants_heartbeat() && (dropping(robot, k) || suspects_.count(robot))) {
+        if (auto a = applied_slots_.find(key); a != applied_slots_.end()) {
+          resend(a->second.second, k);
+        } else if (auto h = slots_.find(key); h != slots_.end()) {
+          resend(h->second, k);
+        }
       }
       return;
     }
@@ -532,6 +700,13 @@ private:
 
   void request_repair() override {
     if (joining_ || left_) return;
+    // A drop in progress: the leader calls again (members report again), a member reports again (the leader
+    // sends its decision again if it has made it), and counted slots still missing are asked for.
+    if (flush_) {
+      if (auto it = sent_heartbeats_.find(flush_->step); it != sent_heartbeats_.end()) resend(it->second, flush_->step);
+    }
+    for (const auto& call : frozen_) publish_report(call.step, call.robots);
+    ask_for_counted_slots();
     auto ask = [&](int robot, bool heartbeat, long order) {
       msg::RepairRequest q;
       q.robot(static_cast<uint32_t>(robot));
@@ -561,8 +736,16 @@ private:
   void publish_heartbeat(msg::Heartbeat h) {
     if (leads()) {
       h.removed().clear();
+      std::set<int> robots;
       for (int m : suspects_) {
-        if (live_.count(m)) h.removed().push_back(static_cast<uint32_t>(m));
+        if (live_.count(m)) {
+          h.removed().push_back(static_cast<uint32_t>(m));
+          robots.insert(m);
+        }
+      }
+      // A call: the drop is decided once every member has reported (try_decide).
+      if (!robots.empty() && !(flush_ && flush_->step == step_ && flush_->robots == robots)) {
+        flush_ = Flush{step_, robots, {}};
       }
     }
     h.stamp(t_);
@@ -575,26 +758,6 @@ private:
     auto it = sent_heartbeats_.find(step_);
     if (it == sent_heartbeats_.end()) return;  // not started the step yet: its Heartbeat will carry them
     publish_heartbeat(it->second);
-  }
-
-  /// Every slot of this step mastered by a suspected robot is in: the step can finish without acting now.
-  bool suspect_slots_in() const {
-    for (long o = next_order_; o < total_slots_; ++o) {
-      if (suspects_.count(slot_master(o)) && !slots_.count({step_, o})) return false;
-    }
-    return true;
-  }
-
-  /// Every suspected member is in this step's Heartbeat's removal list.
-  bool removals_announced() const {
-    const auto it = sent_heartbeats_.find(step_);
-    for (int m : suspects_) {
-      if (!live_.count(m)) continue;
-      if (it == sent_heartbeats_.end()) return false;
-      const auto& r = it->second.removed();
-      if (std::find(r.begin(), r.end(), static_cast<uint32_t>(m)) == r.end()) return false;
-    }
-    return true;
   }
 
   /// The team's leader in this node's view: the lowest live robot not suspected.
@@ -610,6 +773,10 @@ private:
     sent_heartbeats_.erase(sent_heartbeats_.begin(), sent_heartbeats_.lower_bound(keep));
     sent_slots_.erase(sent_slots_.begin(), sent_slots_.lower_bound({keep, 0}));
     sent_landmarks_.erase(sent_landmarks_.begin(), sent_landmarks_.lower_bound({keep, 0}));
+    applied_slots_.erase(applied_slots_.begin(), applied_slots_.lower_bound({keep, 0}));
+    counts_.erase(counts_.begin(), counts_.lower_bound(keep));
+    counted_hb_.erase(counted_hb_.begin(), counted_hb_.lower_bound(keep));
+    counted_slots_.erase(counted_slots_.begin(), counted_slots_.lower_bound({keep, 0}));
   }
 
   // --- the state machine ---
@@ -622,19 +789,6 @@ private:
       }
       it = leaving_.erase(it);
     }
-    // Agreed removals: the step's (and late ones') removal lists, by ascending sender; a sender dropped by a
-    // lower one does not count. Every agent sees the same lists, so every agent gets the same members.
-    for (auto it = removals_.begin(); it != removals_.end() && it->first <= step_;) {
-      for (const auto& [sender, removed] : it->second) {
-        if (!live_.count(sender)) continue;
-        for (int r : removed) {
-          if (r == id_ || !live_.count(r)) continue;
-          mark_lost(r);
-          Traits::remove(estimator_, r);
-        }
-      }
-      it = removals_.erase(it);
-    }
     const auto& announced = announced_[step_];
     // Called on every Heartbeat: a count first, so that a team of N does not pay N lookups per
     // Heartbeat (N^2 per agent and step). announced may hold members since dropped, never fewer.
@@ -642,11 +796,20 @@ private:
     for (int m : live_) {
       if (!announced.count(m)) return;
     }
+    // The masters: every live member, and a robot dropped in this step whose Heartbeat the team counts.
+    auto& counts = counts_[step_];
+    counts.clear();
+    for (int m : live_) counts[m] = announced.at(m);
+    if (auto c = counted_hb_.find(step_); c != counted_hb_.end()) {
+      for (const auto& [r, n] : c->second) {
+        if (!live_.count(r)) counts[r] = n;
+      }
+    }
     offsets_.clear();
     long total = 0;
-    for (int m : live_) {  // ascending id: the global order of masters
+    for (const auto& [m, n] : counts) {  // ascending id: the global order of masters
       offsets_[m] = total;
-      total += announced_[step_][m];
+      total += n;
     }
     total_slots_ = total;
     slots_known_ = true;
@@ -663,6 +826,7 @@ private:
   void advance() {
     // A joiner dead-reckons: it applies no slot and answers no landmark request of a team it is not in.
     if (!started_ || joining_) return;
+    if (flush_) try_decide();  // a member it waited for may have left or been dropped meanwhile
     if (!slots_known_) compute_slots();
     if (!slots_known_) return;
     while (next_order_ < total_slots_) {
@@ -682,8 +846,19 @@ private:
           own_issued_ == next_order_ - my_first) {
         issue_my_slot();
       }
+      const int master = slot_master(next_order_);
+      if (master != id_ && !live_.count(master) && !counted_slots_.count(key)) {
+        // A robot dropped in this step: its slots the team does not count are skipped by everyone.
+        slots_.erase(key);
+        if (trace_.applied) trace_.applied(step_, next_order_);
+        ++next_order_;
+        continue;
+      }
       auto s = slots_.find(key);
       if (s == slots_.end()) return;  // wait for the slot's message
+      // The slot's master is the one its order names: a copy relayed by another member carries the relay's
+      // stamp, and the estimators read the master from the sender.
+      s->second.sender(static_cast<uint32_t>(master));
       try {
         Traits::apply(estimator_, s->second);
       } catch (const std::exception& e) {
@@ -691,13 +866,15 @@ private:
         spdlog::error("agent {}: update {} of step {} not applied: {}", id_, next_order_, step_, e.what());
         ++unusable_updates_;
       }
+      applied_slots_[key] = {master, std::move(s->second)};
       slots_.erase(s);
       if (trace_.applied) trace_.applied(step_, next_order_);
       ++next_order_;
     }
-    // Step complete: forget what belongs to it; removals of lost peers take effect now.
-    for (int id : pending_removal_) Traits::remove(estimator_, id);
-    pending_removal_.clear();
+    // Step complete: forget what belongs to it; robots dropped after their last step leave the estimator now.
+    for (auto it = remove_after_.begin(); it != remove_after_.end() && it->first <= step_; it = remove_after_.erase(it)) {
+      for (int r : it->second) Traits::remove(estimator_, r);
+    }
     if (snapshot_for_) {  // leader: what the robot admitted from step_ + 1 needs
       msg::TeamSnapshot snap;
       snap.admitted(static_cast<uint32_t>(*snapshot_for_));
@@ -756,9 +933,21 @@ private:
     requests_.clear();
     join_requests_.clear();
     suspects_.clear();
-    removals_.clear();
+    clear_drops();
     validator_.clear_current_step();  // the team may be far ahead
     publish_join_request();
+  }
+
+  void clear_drops() {
+    frozen_.clear();
+    flush_.reset();
+    last_decision_.reset();
+    counted_hb_.clear();
+    counted_slots_.clear();
+    dropped_at_.clear();
+    remove_after_.clear();
+    applied_slots_.clear();
+    counts_.clear();
   }
 
   void publish_join_request() {
@@ -784,7 +973,7 @@ private:
     spdlog::warn("agent {}: member of the team again from step {} ({} members)", id_, *admitted_from_, members.size());
     joining_ = false;
     lost_.clear();
-    pending_removal_.clear();
+    clear_drops();
     announced_.erase(announced_.begin(), announced_.lower_bound(*admitted_from_));
     leaving_.erase(leaving_.begin(), leaving_.lower_bound(*admitted_from_));
     for (auto it = slots_.begin(); it != slots_.end();) it = it->first.first < *admitted_from_ ? slots_.erase(it) : std::next(it);
@@ -801,7 +990,10 @@ private:
     for (auto it = admit_at_.begin(); it != admit_at_.end() && it->first <= step_;) {
       for (int r : it->second) {
         if (live_.count(r) || !is_member(r)) continue;
-        if (pending_removal_.erase(r)) Traits::remove(estimator_, r);
+        for (auto& [_, robots] : remove_after_) {
+          if (robots.erase(r)) Traits::remove(estimator_, r);
+        }
+        dropped_at_.erase(r);
         try {
           Traits::add(estimator_, {r, dim_of(r)});
         } catch (const std::exception& e) {
@@ -875,7 +1067,7 @@ private:
   double t_;
   bool started_ = false;
   bool left_ = false;
-  std::set<int> live_, lost_, pending_removal_;
+  std::set<int> live_, lost_;
   std::vector<MeasurementSample> own_;
   long own_issued_ = 0;
   std::map<long, std::map<int, long>> announced_;  // step -> member -> number of updates
@@ -903,19 +1095,35 @@ private:
   std::optional<msg::TeamSnapshot> last_snapshot_;  // leader: repeated until the admitted robot announces
   std::vector<int> readmitted_;
   std::vector<MembershipEvent> membership_;
-  // Membership agreement: robots whose liveliness this node lost but the team has not dropped yet; the
-  // removal lists of every member's Heartbeats by step; the step this node is a member from.
+  // Membership agreement: robots whose liveliness this node lost but the team has not dropped yet; the step
+  // this node is a member from.
   std::set<int> suspects_;
-  std::map<long, std::map<int, std::set<int>>> removals_;  // step -> sender -> removed
   long member_from_ = 0;
+  // Dropping robots (on_call .. apply_decision). A drop: its step and robots.
+  struct Drop {
+    long step;
+    std::set<int> robots;
+  };
+  std::vector<Drop> frozen_;  // the drops this node reported on that are not decided yet
+  struct Flush {                // leader: the drop it called, and the reports in so far
+    long step;
+    std::set<int> robots;
+    std::map<int, msg::DropReport> reports;
+  };
+  std::optional<Flush> flush_;
+  std::optional<msg::DropReport> last_decision_;           // leader: sent again to a member that missed it
+  std::map<long, std::map<int, long>> counted_hb_;         // step -> dropped robot -> its updates the team counts
+  std::map<std::pair<long, long>, int> counted_slots_;     // (step, order) -> dropped master, slots the team counts
+  std::map<int, long> dropped_at_;                         // dropped robot -> step of the drop
+  std::map<long, std::set<int>> remove_after_;             // step -> robots that leave the estimator at its end
+  std::map<long, std::map<int, long>> counts_;             // step -> master -> updates, as this node counted them
+  std::map<std::pair<long, long>, std::pair<int, SlotMessage>> applied_slots_;  // (step, order) -> master, slot
   // Repair: what this node sent recently, to send it again when asked.
   std::map<long, msg::Heartbeat> sent_heartbeats_;
   std::map<std::pair<long, long>, SlotMessage> sent_slots_;
   std::map<std::pair<long, long>, msg::LandmarkMessage> sent_landmarks_;
   msg::LandmarkRequest pending_request_;
   long repairs_requested_ = 0, repairs_answered_ = 0;
-  int idle_in_step_ = 0;
-  long idle_step_ = -1;
 };
 
 // ---------------------------------------------------------------------------------------------------

@@ -1,5 +1,6 @@
 #include "coopnav/protocol/team_runner.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "coopnav/estimation/naive_cl.hpp"
@@ -133,7 +134,32 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, co
   const auto& desc = input.description;
   const auto& team = input.team;
   transport::InProcessNetwork network;
-  if (faults.drop) network.set_drop_filter(faults.drop);
+  // A death (faults.death): which sample of its last step the dying robot is at, and whether it is dead.
+  const auto& death = faults.death;
+  long current_step = 0;
+  std::size_t dying_sample = 0;
+  bool dead = false;
+  std::set<int> everyone;
+  for (const auto& r : input.robots) everyone.insert(r.id);
+  auto reaches = [&](std::size_t i) -> std::set<int> {
+    if (dead || current_step != death->step || i > death->whole) return {};
+    if (i < death->whole) return everyone;
+    return death->partial;
+  };
+  if (death) {
+    network.set_send_hook([&](int from, const transport::TopicInfo& topic, const void* sample) {
+      if (from != death->robot || dead || current_step != death->step) return;
+      ++dying_sample;
+      if (faults.on_dying_sample) faults.on_dying_sample(topic, sample, reaches(dying_sample - 1));
+    });
+  }
+  network.set_drop_filter([&](int from, int to, std::string_view topic) {
+    if (death && from == death->robot) {
+      if (dead) return true;
+      if (current_step == death->step && !reaches(dying_sample - 1).count(to)) return true;
+    }
+    return faults.drop && faults.drop(from, to, topic);
+  });
 
   struct Member {
     std::unique_ptr<transport::InProcessBus> bus;
@@ -172,7 +198,9 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, co
     result.membership[id] = m.node->membership();
   };
 
+  std::vector<Member> killed;
   for (const auto& step : input.steps) {
+    current_step = step.step;
     // Robots that leave the team for good at this step say so and go.
     for (auto it = members.begin(); it != members.end();) {
       if (!input.in_team(it->first, step.step)) {
@@ -200,6 +228,21 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, co
       members.at(it->second.first).node->peer_lost(it->second.second);
     }
     network.run_until_idle();
+    if (death && step.step == death->step && members.count(death->robot)) {
+      dead = true;  // nothing it sends from now on gets out; its bus stays joined (a dead participant's proxy)
+      retire(death->robot, members.at(death->robot));
+      killed.push_back(std::move(members.at(death->robot)));
+      members.erase(death->robot);
+      std::vector<int> order = death->loss_order;
+      for (const auto& [id, _] : members) {
+        if (std::find(order.begin(), order.end(), id) == order.end()) order.push_back(id);
+      }
+      for (int id : order) {
+        if (!members.count(id)) continue;
+        members.at(id).node->peer_lost(death->robot);
+        network.run_until_idle();
+      }
+    }
     for (int round = 0; round < faults.max_repair_rounds; ++round) {
       bool all_done = true;
       for (auto& [id, m] : members) {

@@ -49,6 +49,7 @@ std::size_t InProcessNetwork::run_until_idle() {
 }
 
 void InProcessNetwork::deliver(InProcessBus* from, const TopicInfo& topic, const void* sample) {
+  if (send_hook_) send_hook_(from->label_, topic, sample);
   const std::size_t bytes = topic.size_of(sample);
   auto& sent = from->stats_.sent[std::string(topic.name)];
   sent.messages += 1;

@@ -412,6 +412,42 @@ std::optional<Rejection> MessageValidator::check_body(const msg::RepairRequest& 
   return {};
 }
 
+std::optional<Rejection> MessageValidator::check_body(const msg::DropReport& m) const {
+  Checker c(limits_);
+  COOPNAV_TRY(robot(team_, m.sender(), "sender"));
+  if (m.step() < 0) return fail(reject::kBadValue, "drop at step " + std::to_string(m.step()));
+  if (m.robots().empty() || m.robots().size() >= team_.state_dims.size()) {
+    return fail(reject::kWrongSize, "drops " + std::to_string(m.robots().size()) + " robots of a team of " +
+                                        std::to_string(team_.state_dims.size()));
+  }
+  for (std::size_t i = 0; i < m.robots().size(); ++i) {
+    COOPNAV_TRY(robot(team_, m.robots()[i], "robots[" + std::to_string(i) + "]"));
+    if (i > 0 && m.robots()[i] <= m.robots()[i - 1]) return fail(reject::kBadValue, "robots not ascending");
+    if (m.robots()[i] == m.sender()) return fail(reject::kBadValue, "drops the sender itself");
+  }
+  const auto dropped = [&](uint32_t r) { return std::binary_search(m.robots().begin(), m.robots().end(), r); };
+  // Members are at most one step apart, so nothing of theirs is held for a step after step + 2.
+  const auto in_window = [&](long long s) { return s >= m.step() && s <= m.step() + 2; };
+  COOPNAV_TRY(c.length(m.hb_robot(), "hb_robot"));
+  COOPNAV_TRY(c.length(m.slot_robot(), "slot_robot"));
+  if (m.hb_step().size() != m.hb_robot().size() || m.hb_updates().size() != m.hb_robot().size()) {
+    return fail(reject::kWrongSize, "hb_robot, hb_step and hb_updates differ in length");
+  }
+  if (m.slot_step().size() != m.slot_robot().size() || m.slot_order().size() != m.slot_robot().size()) {
+    return fail(reject::kWrongSize, "slot_robot, slot_step and slot_order differ in length");
+  }
+  for (std::size_t i = 0; i < m.hb_robot().size(); ++i) {
+    if (!dropped(m.hb_robot()[i])) return fail(reject::kBadValue, "hb_robot[" + std::to_string(i) + "] is not dropped");
+    if (!in_window(m.hb_step()[i])) return fail(reject::kBadValue, "hb_step[" + std::to_string(i) + "] out of the drop's steps");
+    if (m.hb_updates()[i] > limits_.max_sequence_length) return fail(reject::kWrongSize, "hb_updates[" + std::to_string(i) + "] too large");
+  }
+  for (std::size_t i = 0; i < m.slot_robot().size(); ++i) {
+    if (!dropped(m.slot_robot()[i])) return fail(reject::kBadValue, "slot_robot[" + std::to_string(i) + "] is not dropped");
+    if (!in_window(m.slot_step()[i])) return fail(reject::kBadValue, "slot_step[" + std::to_string(i) + "] out of the drop's steps");
+  }
+  return {};
+}
+
 std::optional<Rejection> MessageValidator::check_body(const msg::TeamSnapshot& m) const {
   Checker c(limits_);
   COOPNAV_TRY(robot(team_, m.sender(), "leader"));

@@ -21,11 +21,14 @@
 // A member that leaves for good publishes Heartbeat(done) for the first step it does not take part in;
 // every agent then drops it at that step (estimator remove_robot), as the centralized filter does.
 // Membership agreement: a lost liveliness is only a suspicion. The leader (lowest live id whose every lower
-// id is suspected; normally robot 1) lists the robots it drops in its Heartbeat `removed`, either the one
-// of the next step or, if the step cannot finish without them, a Heartbeat of the current step sent again.
-// Every agent applies the removals of a step's Heartbeats (ascending sender; a sender dropped by a lower
-// one does not count) before it computes the step's slots, so a false liveliness loss seen by one agent
-// alone changes nothing, and one seen by the leader drops that robot for everyone (it then rejoins).
+// id is suspected; normally robot 1) drops robots for everyone: it lists them in `removed` of its Heartbeat
+// of the current step (sent again mid-step), a call. A false liveliness loss seen by one agent alone changes
+// nothing; one seen by the leader drops that robot for everyone (it then rejoins). A robot that dies in the
+// middle of a step may have reached some agents and not others (its Heartbeat, an update slot), so every
+// member answers the call with a DropReport of what it holds of the dropped robots, and from then on takes
+// nothing more of theirs first-hand; the leader's decision is the union of the reports. Every member then
+// counts exactly that: the dropped robot's Heartbeat (its slots in the step's order) and the listed slots,
+// fetched from any holder if missing; its other slots are skipped by all (idl/Runtime.idl, DropReport).
 // Best-effort loss: a node without progress asks again (request_repair); the sender answers from its cache.
 #pragma once
 

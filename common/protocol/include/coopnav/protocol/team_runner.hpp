@@ -5,6 +5,8 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
+#include <set>
 #include <vector>
 
 #include "coopnav/protocol/agent_node.hpp"
@@ -53,6 +55,22 @@ struct InProcessFaults {
   /// nodes (by robot id); the network then runs until idle again.
   std::function<void(long step, transport::InProcessNetwork& network, const std::map<int, AgentNode*>& nodes)>
       after_delivery;
+  /// A robot dies (SIGKILL) in the middle of step `step`: the first `whole` samples it publishes in that step
+  /// reach every peer, the next one only the robots in `partial` (killed in the middle of a publish), none
+  /// after; it is not driven again. After the step's deliveries every survivor's liveliness monitor reports it
+  /// lost, in `loss_order` (robots not listed after, ascending), the network running until idle after each.
+  struct Death {
+    long step = -1;
+    int robot = 0;
+    std::size_t whole = 0;
+    std::set<int> partial;
+    std::vector<int> loss_order;
+  };
+  std::optional<Death> death;
+  /// Every sample the dying robot published in its last step, with the robots it reached (tests build their
+  /// reference from what got out).
+  std::function<void(const transport::TopicInfo& topic, const void* sample, const std::set<int>& reached)>
+      on_dying_sample;
 };
 
 struct TeamRunResult {

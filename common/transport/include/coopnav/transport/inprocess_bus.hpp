@@ -36,6 +36,9 @@ public:
   /// the others stay held. Returns how many it released.
   std::size_t release_held(const DropFilter& which = {});
   std::size_t held() const { return held_.size(); }
+  /// Called once per published sample, before it is delivered (tests: which sample a sender is at).
+  using SendHook = std::function<void(int from_label, const TopicInfo& topic, const void* sample)>;
+  void set_send_hook(SendHook hook) { send_hook_ = std::move(hook); }
   /// Polls every endpoint, repeatedly, until no inbox holds a sample. Returns samples delivered.
   std::size_t run_until_idle();
   std::size_t endpoint_count() const { return endpoints_.size(); }
@@ -46,6 +49,7 @@ private:
   void deliver(InProcessBus* from, const TopicInfo& topic, const void* sample);
   std::vector<InProcessBus*> endpoints_;
   DropFilter drop_, hold_;
+  SendHook send_hook_;
   std::size_t dropped_ = 0;
   struct Held {
     int from_label;

@@ -42,6 +42,7 @@ COOPNAV_TOPIC(CiMessage)
 COOPNAV_TOPIC(Heartbeat)
 COOPNAV_TOPIC(TeamSnapshot)
 COOPNAV_TOPIC(RepairRequest)
+COOPNAV_TOPIC(DropReport)
 COOPNAV_TOPIC(FeatureFrame)
 COOPNAV_TOPIC(FeatureRequest)
 COOPNAV_TOPIC(CloneWindow)
@@ -75,6 +76,7 @@ void for_each_message_type(F&& f) {
   f(msg::Heartbeat{});
   f(msg::TeamSnapshot{});
   f(msg::RepairRequest{});
+  f(msg::DropReport{});
   f(msg::FeatureFrame{});
   f(msg::FeatureRequest{});
   f(msg::CloneWindow{});

@@ -140,6 +140,7 @@ public:
   std::optional<Rejection> check_body(const msg::Heartbeat& m) const;
   std::optional<Rejection> check_body(const msg::TeamSnapshot& m) const;
   std::optional<Rejection> check_body(const msg::RepairRequest& m) const;
+  std::optional<Rejection> check_body(const msg::DropReport& m) const;
   std::optional<Rejection> check_body(const msg::FeatureFrame& m) const;
   std::optional<Rejection> check_body(const msg::FeatureRequest& m) const;
   std::optional<Rejection> check_body(const msg::CloneWindow& m) const;
