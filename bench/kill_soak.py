@@ -12,7 +12,8 @@ each of them has to notice the death. Fast DDS
   failures runs where a process not killed did not exit 0 or did not complete every step (the team did not
            go on), or a kill did not fire
 Plain python3. usage:
-  kill_soak.py --bin BUILD/bin [--kills 200] [--per-run 3] [--pace 2] [--gap 100] [--seed 1] [--out DIR] [--json FILE]
+  kill_soak.py --bin BUILD/bin [--kills 200] [--per-run 3] [--pace 2] [--gap 100] [--seed 1] [--qos FILE:PROFILE]
+               [--out DIR] [--json FILE]
 exits 1 if any survivor aborted or any run failed.
 """
 import argparse
@@ -76,6 +77,8 @@ def one_run(args, index, rng, out):
            str(args.pace), "--fault-plan", plan, "--out", os.path.join(run_dir, "run"), "--domain",
            str(1 + (os.getpid() * 7 + index) % 230), "--agent-log-level", "info",
            "--timeout", str(int(steps / 10 / args.pace + 120))]
+    if args.qos:
+        cmd += ["--qos", args.qos]
     t0 = time.time()
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     wall = time.time() - t0
@@ -117,6 +120,7 @@ def main():
     ap.add_argument("--pace", type=float, default=2.0)
     ap.add_argument("--gap", type=int, default=100, help="steps from one kill to the next")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--qos", default=None, help="DDS profiles FILE:PROFILE for every process (default: the default profile)")
     ap.add_argument("--out", default=None)
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
