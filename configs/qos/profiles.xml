@@ -4,6 +4,9 @@
   No profile uses the built-in transports (they multicast out of every interface); no profile has a
   multicast locator; discovery goes to unicast peers. For participant profile P the writer and reader
   profiles are P_writer and P_reader. See README.md in this folder for what each algorithm needs.
+  No writer or reader sets a liveliness lease (DDS default: AUTOMATIC, infinite): a finite one runs Fast DDS'
+  writer-liveliness timers, and in 2.9.1 WLP::sub_liveliness_changed crashed agents (SIGSEGV/SIGBUS, at start-up
+  and after a peer's kill). Peers are watched by coopnav's own beats (coopnav/Alive, RELIABILITY.md).
 -->
 <dds>
   <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
@@ -30,15 +33,21 @@
       </transport_descriptor>
     </transport_descriptors>
 
-    <!-- default: shared memory + UDPv4 on 127.0.0.1, reliable, no multicast; agents set participant id = robot id so dozens of processes on one host discover each other. -->
+    <!-- default: UDPv4 on 127.0.0.1 only, data sharing off, reliable, no multicast; agents set participant id = robot id
+         so dozens of processes on one host discover each other. No shared memory: Fast DDS 2.9.1 keeps interprocess
+         mutexes in its shared-memory segments, and a peer SIGKILLed while holding one makes every survivor that next
+         locks it abort (boost::interprocess_exception "Interprocess mutex timeout when locking", thrown in a Fast DDS
+         thread: RELIABILITY.md, "A survivor never aborts"). -->
     <participant profile_name="default">
       <rtps>
         <name>coopnav</name>
         <useBuiltinTransports>false</useBuiltinTransports>
         <userTransports>
-          <transport_id>shm</transport_id>
           <transport_id>udp_loopback</transport_id>
         </userTransports>
+        <defaultUnicastLocatorList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </defaultUnicastLocatorList>
         <builtin>
           <discovery_config>
             <!-- longer than any run: a dead peer is found by the liveliness beats (coopnav/Alive), never by
@@ -66,7 +75,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <!-- reliability timings: a lost sample is repaired within ~0.1 s (Fast DDS' default heartbeat is 3 s) -->
       <times>
@@ -84,7 +93,66 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <times>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
+      </times>
+    </data_reader>
+    <!-- shm: shared memory + UDPv4 on 127.0.0.1, reliable: faster on one host, but a SIGKILLed peer can abort the
+         survivors (see default). For runs where no process dies. -->
+    <participant profile_name="shm">
+      <rtps>
+        <name>coopnav</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>shm</transport_id>
+          <transport_id>udp_loopback</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <!-- longer than any run: a dead peer is found by the liveliness beats (coopnav/Alive), never by
+                 the lease timer, whose expiry can abort the survivor in Fast DDS 2.9.1 (DESIGN.md) -->
+            <leaseDuration><sec>86400</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <initialAnnouncements><count>5</count><period><nanosec>100000000</nanosec></period></initialAnnouncements>
+          </discovery_config>
+          <avoid_builtin_multicast>true</avoid_builtin_multicast>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+    <data_writer profile_name="shm_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
+        <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
+        <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+      <!-- reliability timings: a lost sample is repaired within ~0.1 s (Fast DDS' default heartbeat is 3 s) -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
+        <nackSupressionDuration><sec>0</sec><nanosec>0</nanosec></nackSupressionDuration>
+      </times>
+    </data_writer>
+    <data_reader profile_name="shm_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
+        <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
+        <resourceLimitsQos><max_samples>1000000</max_samples><max_instances>250</max_instances><max_samples_per_instance>4000</max_samples_per_instance><allocated_samples>100</allocated_samples></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
       <times>
         <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
@@ -128,7 +196,6 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <!-- reliability timings: a lost sample is repaired within ~0.1 s (Fast DDS' default heartbeat is 3 s) -->
@@ -147,22 +214,24 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <times>
         <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
       </times>
     </data_reader>
-    <!-- best_effort: as default (shared memory + UDPv4 on 127.0.0.1) but best-effort writers and readers: no retransmission of lost samples. -->
+    <!-- best_effort: as default (UDPv4 on 127.0.0.1 only, data sharing off) but best-effort writers and readers: no
+         retransmission of lost samples. best_effort_udp is the same profile under its older name. -->
     <participant profile_name="best_effort">
       <rtps>
         <name>coopnav</name>
         <useBuiltinTransports>false</useBuiltinTransports>
         <userTransports>
-          <transport_id>shm</transport_id>
           <transport_id>udp_loopback</transport_id>
         </userTransports>
+        <defaultUnicastLocatorList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </defaultUnicastLocatorList>
         <builtin>
           <discovery_config>
             <!-- longer than any run: a dead peer is found by the liveliness beats (coopnav/Alive), never by
@@ -190,7 +259,7 @@
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <!-- reliability timings: a lost sample is repaired within ~0.1 s (Fast DDS' default heartbeat is 3 s) -->
       <times>
@@ -208,7 +277,7 @@
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <times>
         <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
@@ -252,7 +321,6 @@
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <!-- reliability timings: a lost sample is repaired within ~0.1 s (Fast DDS' default heartbeat is 3 s) -->
@@ -271,7 +339,6 @@
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <times>
@@ -316,7 +383,6 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <!-- reliability timings: a lost sample is repaired within ~0.1 s (Fast DDS' default heartbeat is 3 s) -->
@@ -335,7 +401,6 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>3</sec></lease_duration><announcement_period><sec>1</sec></announcement_period></liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <times>

@@ -364,16 +364,14 @@ TEST(FaultPlans, BandwidthCapKeepsReliableRunsExact) {
               sim.num_steps() / s.at("wall_time_s").get<double>());
 }
 
-// Issue 13: a survivor never aborts when a peer dies. 20 SIGKILLs of random agents of 8-process teams
-// (random_8robots, robot 8 staying): 7 runs of 3 kills (2 in the last), of distinct agents 100 steps (5 s at pace
-// 2) apart, so the 5 left are still the majority of the 8. Fast DDS 2.9.1 can abort a survivor when a dead peer's
-// participant lease expires (DESIGN.md): peers are found dead by their liveliness beats instead and the lease is
-// longer than the run. So no survivor may die of a signal but the SIGKILL of the plan or of the run's own
-// --timeout (an abort is SIGABRT). In a run that finishes, every process not killed exits 0 and completes every
-// step, and every survivor saw every kill (a "lost" event for each victim). A run whose team stalls after a kill
-// (a known open defect of the protocol, not of liveliness: a robot dropped in the middle of a step, RELIABILITY.md)
-// is killed by its --timeout and counted, not failed. The 200-kill version, which fails on a stall too, is
-// bench/kill_soak.py.
+// Issue 13: a survivor never aborts when a peer dies, and the team goes on. 20 SIGKILLs of random agents of
+// 8-process teams (random_8robots, robot 8 staying): 7 runs of 3 kills (2 in the last), of distinct agents 100
+// steps (5 s at pace 2) apart, so the 5 left are still the majority of the 8. Fast DDS 2.9.1 can abort a survivor
+// when a dead peer's participant lease expires, or when the peer died holding a shared-memory mutex (DESIGN.md,
+// RELIABILITY.md): peers are found dead by their liveliness beats, the lease is longer than the run, and the
+// default profile has no shared memory. So no survivor may die of a signal; every process not killed exits 0 and
+// completes every step (a victim killed in the middle of a step is dropped by the drop agreement, not a stall),
+// and every survivor saw every kill (a "lost" event for each victim). The 200-kill version is bench/kill_soak.py.
 TEST(FaultPlans, TwentySigkillsNoSurvivorAborts) {
   const test::TestDir dir_dir("fp_kill_soak");
   const fs::path& dir = dir_dir.path();
@@ -390,7 +388,7 @@ TEST(FaultPlans, TwentySigkillsNoSurvivorAborts) {
   }
   const sim::Simulator sim(io::load_scenario((dir / "scenario.yaml").string()));
   std::mt19937 rng(13);  // fixed plans: the victims are random but the same every time
-  int killed = 0, aborted = 0, stalled = 0;
+  int killed = 0, aborted = 0, failed_runs = 0;
   double wall = 0;
   for (int r = 0; killed < kKills; ++r) {
     std::vector<int> robots{1, 2, 3, 4, 5, 6, 7, 8};
@@ -419,19 +417,13 @@ TEST(FaultPlans, TwentySigkillsNoSurvivorAborts) {
       if (p.at("killed_by_plan").get<bool>()) continue;
       const int code = p.at("exit_code").get<int>();
       if (code < 0 && code != -SIGKILL) ++aborted;
-      EXPECT_TRUE(code >= 0 || code == -SIGKILL) << proc << " died of signal " << -code;
+      EXPECT_EQ(code, 0) << proc << (code < 0 ? " died of signal " + std::to_string(-code) : " exited with an error");
     }
-    if (res.status != 0) {  // the team stalled and --timeout ended it: every survivor was SIGKILLed by it
-      ++stalled;
-      std::printf("%s: the team stalled after a kill (ended by --timeout)\n", name.c_str());
-      for (const auto& [proc, p] : s.at("processes").items()) {
-        if (!p.at("killed_by_plan").get<bool>()) EXPECT_EQ(p.at("exit_code").get<int>(), -SIGKILL) << proc;
-      }
+    if (res.status != 0) {
+      ++failed_runs;
+      ADD_FAILURE() << name << ": coopnav run failed (a stalled team is ended by --timeout):\n" << res.output;
       wall += s.at("wall_time_s").get<double>();
       continue;
-    }
-    for (const auto& [proc, p] : s.at("processes").items()) {
-      if (!p.at("killed_by_plan").get<bool>()) EXPECT_EQ(p.at("exit_code").get<int>(), 0) << proc;
     }
     for (int id = 1; id <= 8; ++id) {
       if (victims.count(id)) continue;
@@ -448,8 +440,8 @@ TEST(FaultPlans, TwentySigkillsNoSurvivorAborts) {
   }
   EXPECT_EQ(killed, kKills);
   EXPECT_EQ(aborted, 0);
-  std::printf("[figure] %d SIGKILLs of random agents of 8-process teams: %d survivors aborted; in the runs that "
-              "finished every survivor completed all %ld steps and saw every kill; %d runs stalled after a kill; "
-              "wall %.1f s\n",
-              killed, aborted, sim.num_steps(), stalled, wall);
+  EXPECT_EQ(failed_runs, 0);
+  std::printf("[figure] %d SIGKILLs of random agents of 8-process teams: %d survivors aborted, %d runs failed; in "
+              "the runs that finished every survivor completed all %ld steps and saw every kill; wall %.1f s\n",
+              killed, aborted, failed_runs, sim.num_steps(), wall);
 }

@@ -81,6 +81,7 @@ INSTANTIATE_TEST_SUITE_P(
                       // QoS profiles, chosen by flag only
                       Case{"random_8robots.yaml", "imdcl", "udp_loopback", 13},
                       Case{"random_8robots.yaml", "imdcl", "best_effort", 14},
+                      Case{"random_8robots.yaml", "imdcl", "shm", 18},
                       Case{"random_8robots.yaml", "centralized", "udp_loopback", 15},
                       // DDS Security: PKI-DH authentication, AES-GCM encryption, permissions
                       Case{"random_8robots.yaml", "imdcl", "udp_loopback", 16, true},

@@ -3,6 +3,7 @@
 // Locators are read from the other side of discovery: an observer participant in a private domain.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <thread>
@@ -15,9 +16,10 @@ using namespace std::chrono_literals;
 
 namespace {
 
-std::vector<std::string> locators_seen_by_observer(transport::DdsConfig under_test) {
+/// The observer keeps only the locators its own transports can use: give it shared memory to see those.
+std::vector<std::string> locators_seen_by_observer(transport::DdsConfig under_test, const std::string& observer_profile = "shm") {
   const int domain = under_test.domain_id;
-  transport::DdsBus observer(test::dds_config("default", 90, domain));
+  transport::DdsBus observer(test::dds_config(observer_profile, 90, domain));
   transport::DdsBus bus(under_test);
   const auto end = std::chrono::steady_clock::now() + 15s;
   while (observer.discovered_locators().empty() && std::chrono::steady_clock::now() < end) {
@@ -45,9 +47,17 @@ void expect_local_only(const std::vector<std::string>& locators, bool shm_allowe
 
 }  // namespace
 
-TEST(QosProfiles, DefaultIsSharedMemoryAndLoopbackOnly) {
+TEST(QosProfiles, DefaultIsUdpOnLoopbackOnly) {
+  // No shared memory by default: a SIGKILLed peer can abort the survivors through it (profiles.xml).
   const auto l = locators_seen_by_observer(test::dds_config("default", 5, test::private_domain(2)));
+  expect_local_only(l, false);
+}
+
+TEST(QosProfiles, ShmIsSharedMemoryAndLoopbackOnly) {
+  const auto l = locators_seen_by_observer(test::dds_config("shm", 5, test::private_domain(8)));
   expect_local_only(l, true);
+  EXPECT_TRUE(std::any_of(l.begin(), l.end(), [](const std::string& s) { return s.find("SHM:") != std::string::npos; }))
+      << "the shm profile announces no shared-memory locator";
 }
 
 TEST(QosProfiles, UdpLoopbackIsUdpOnLoopbackOnly) {
@@ -55,9 +65,9 @@ TEST(QosProfiles, UdpLoopbackIsUdpOnLoopbackOnly) {
   expect_local_only(l, false);
 }
 
-TEST(QosProfiles, BestEffortIsSharedMemoryAndLoopbackOnly) {
+TEST(QosProfiles, BestEffortIsUdpOnLoopbackOnly) {
   const auto l = locators_seen_by_observer(test::dds_config("best_effort", 5, test::private_domain(4)));
-  expect_local_only(l, true);
+  expect_local_only(l, false);
 }
 
 TEST(QosProfiles, BestEffortUdpIsUdpOnLoopbackOnly) {
