@@ -21,6 +21,7 @@
 #include "coopnav/process/launcher.hpp"
 #include "coopnav/process/process.hpp"
 #include "coopnav/protocol/team_runner.hpp"
+#include "../support/child_process.hpp"
 #include "../support/test_dir.hpp"
 
 namespace coopnav::test {
@@ -94,53 +95,5 @@ inline std::string failure_report(const process::LaunchResult& r, const std::fil
   }
   return s;
 }
-
-/// A helper process (e.g. coopnav-rogue) that the test owns: started with posix_spawn, stdout and stderr to
-/// `log`, and always reaped: wait() waits for its exit, the destructor kills it if the test ended early. So no
-/// process of one test lives on to talk into the next test's DDS domain.
-class ChildProcess {
-public:
-  ChildProcess(std::vector<std::string> args, const std::filesystem::path& log) {
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    const int rc = posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&fa);
-    if (rc != 0) pid_ = -1;
-  }
-  ~ChildProcess() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  ChildProcess(const ChildProcess&) = delete;
-  ChildProcess& operator=(const ChildProcess&) = delete;
-  bool started() const { return pid_ > 0; }
-  /// Waits up to `timeout` for the exit; returns the exit code, or -1 if it had to be killed (or died of a signal).
-  int wait(std::chrono::seconds timeout) {
-    if (pid_ <= 0) return -1;
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    int status = 0;
-    while (std::chrono::steady_clock::now() < end) {
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    ::kill(pid_, SIGKILL);
-    ::waitpid(pid_, nullptr, 0);
-    pid_ = -1;
-    return -1;
-  }
-
-private:
-  pid_t pid_ = -1;
-};
 
 }  // namespace coopnav::test

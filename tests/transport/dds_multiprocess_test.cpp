@@ -1,24 +1,19 @@
 // Twelve separate processes (coopnav-dds-probe) on one host: all discover each other and each
-// receives every other's reliable samples, on the default profile and on udp_loopback. And liveliness: a
+// receives every other's reliable samples, on the default profile (UDP) and on shm. And liveliness: a
 // peer that never polls its bus stays alive, a SIGKILLed one is lost by its beats, not by the DDS lease.
 #include <gtest/gtest.h>
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <signal.h>
 
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <thread>
 
+#include "../support/child_process.hpp"
 #include "../support/test_dir.hpp"
 #include "test_helpers.hpp"
 
-extern char** environ;
 using namespace std::chrono_literals;
 
 namespace {
@@ -33,38 +28,28 @@ Result run_team(const std::string& profile, int team, int domain) {
   const std::string probe = std::string(COOPNAV_BINARY_DIR) + "/bin/coopnav-dds-probe";
   const coopnav::test::TestDir tmp("probe_" + profile);
   const std::string dir = tmp.string();
-  std::vector<pid_t> pids;
+  std::vector<std::unique_ptr<coopnav::test::ChildProcess>> probes;
   const auto start = std::chrono::steady_clock::now();
   for (int id = 1; id <= team; ++id) {
     const std::string out = dir + "/probe_" + profile + "_" + std::to_string(id) + ".log";
-    std::vector<std::string> args = {probe, "--qos", coopnav::test::profiles_file() + ":" + profile,
-                                     "--id", std::to_string(id), "--team", std::to_string(team),
-                                     "--samples", "30", "--domain", std::to_string(domain),
-                                     "--team-name", coopnav::test::private_team(),
-                                     "--timeout", "90"};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    pid_t pid;
-    EXPECT_EQ(posix_spawn(&pid, probe.c_str(), &fa, nullptr, argv.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&fa);
-    pids.push_back(pid);
+    probes.push_back(std::make_unique<coopnav::test::ChildProcess>(
+        std::vector<std::string>{probe, "--qos", coopnav::test::profiles_file() + ":" + profile, "--id",
+                                 std::to_string(id), "--team", std::to_string(team), "--samples", "30", "--domain",
+                                 std::to_string(domain), "--team-name", coopnav::test::private_team(), "--timeout",
+                                 "90"},
+        out));
+    EXPECT_TRUE(probes.back()->started()) << "probe " << id << " not started";
   }
   Result r;
-  for (std::size_t i = 0; i < pids.size(); ++i) {
-    int status = 0;
-    waitpid(pids[i], &status, 0);
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    const int code = probes[i]->wait(std::chrono::seconds(120));
     const std::string out = dir + "/probe_" + profile + "_" + std::to_string(i + 1) + ".log";
     std::ifstream f(out);
     std::stringstream text;
     text << f.rdbuf();
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    if (code != 0) {
       ++r.failures;
-      ADD_FAILURE() << "probe " << i + 1 << " failed:\n" << text.str();
+      ADD_FAILURE() << "probe " << i + 1 << " failed (exit " << code << "):\n" << text.str();
       continue;
     }
     const auto pos = text.str().find("after ");
@@ -83,10 +68,10 @@ TEST(DdsMultiProcess, TwelveProcessesDefaultProfile) {
               "(wall %.2f s)\n", r.max_discovery_s, r.wall_s);
 }
 
-TEST(DdsMultiProcess, TwelveProcessesUdpLoopback) {
-  const auto r = run_team("udp_loopback", 12, coopnav::test::private_domain(11));
+TEST(DdsMultiProcess, TwelveProcessesSharedMemory) {
+  const auto r = run_team("shm", 12, coopnav::test::private_domain(11));
   EXPECT_EQ(r.failures, 0);
-  std::printf("[figure] 12 processes, udp_loopback: every process heard all 11 peers within %.3f s "
+  std::printf("[figure] 12 processes, shm profile: every process heard all 11 peers within %.3f s "
               "(wall %.2f s)\n", r.max_discovery_s, r.wall_s);
 }
 
@@ -95,9 +80,11 @@ TEST(DdsMultiProcess, TwelveProcessesUdpLoopback) {
 // (+ margin) while Fast DDS still lists its participant: the loss came from the missing beats, not from the
 // participant lease (kept longer than any run: its expiry path can abort the survivor in Fast DDS 2.9.1).
 TEST(DdsMultiProcess, SigkilledPeerIsLostByItsBeatsNotByTheLease) {
-  for (const char* profile : {"default", "udp_loopback"}) {
+  // Reliable and best effort; not shm, where a peer killed while it holds a shared-memory mutex can abort the
+  // watcher itself (profiles.xml).
+  for (const char* profile : {"default", "best_effort"}) {
     SCOPED_TRACE(profile);
-    const int domain = coopnav::test::private_domain(50 + (profile[0] == 'u'));
+    const int domain = coopnav::test::private_domain(50 + (profile[0] == 'b'));
     auto config = coopnav::test::dds_config(profile, 1, domain);
     config.participant_name = "coopnav-watcher";
     coopnav::transport::DdsBus bus(config);
@@ -105,28 +92,11 @@ TEST(DdsMultiProcess, SigkilledPeerIsLostByItsBeatsNotByTheLease) {
     const coopnav::test::TestDir tmp(std::string("probe_idle_") + profile);
     const std::string log = (tmp / "probe.log").string();
     // The probe in the bus's team (partition): its beats travel only there.
-    std::vector<std::string> args = {probe, "--qos", coopnav::test::profiles_file() + ":" + profile, "--id", "2",
-                                     "--team", "2", "--domain", std::to_string(domain), "--team-name",
-                                     coopnav::test::private_team(), "--idle", "120"};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    pid_t pid = -1;
-    ASSERT_EQ(posix_spawn(&pid, probe.c_str(), &fa, nullptr, argv.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&fa);
-    struct Reap {  // the probe never outlives the test
-      pid_t pid;
-      ~Reap() {
-        if (pid > 0) {
-          ::kill(pid, SIGKILL);
-          ::waitpid(pid, nullptr, 0);
-        }
-      }
-    } reap{pid};
+    coopnav::test::ChildProcess peer({probe, "--qos", coopnav::test::profiles_file() + ":" + profile, "--id", "2",
+                                      "--team", "2", "--domain", std::to_string(domain), "--team-name",
+                                      coopnav::test::private_team(), "--idle", "120"},
+                                     log);
+    ASSERT_TRUE(peer.started());
     const std::string name = "coopnav-dds-probe-2";
     auto alive = [&] {
       const auto m = bus.participants_by_name();
@@ -142,9 +112,7 @@ TEST(DdsMultiProcess, SigkilledPeerIsLostByItsBeatsNotByTheLease) {
       bus.poll(10ms);
       ASSERT_TRUE(alive()) << "an idle but live peer was taken for dead";
     }
-    ASSERT_EQ(::kill(pid, SIGKILL), 0);
-    ::waitpid(pid, nullptr, 0);
-    reap.pid = -1;
+    ASSERT_TRUE(peer.kill(SIGKILL));
     const auto killed = std::chrono::steady_clock::now();
     while (alive() && std::chrono::steady_clock::now() - killed < 20s) bus.poll(10ms);
     const double lost_after = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();

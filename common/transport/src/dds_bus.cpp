@@ -519,18 +519,16 @@ void DdsBus::Impl::start_liveliness(dds::DataWriterQos wq, dds::DataReaderQos rq
   }
   d.alive_topic = d.participant->create_topic(kAliveTopic, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
   if (!d.alive_topic) throw std::runtime_error(std::string("cannot create topic ") + kAliveTopic);
-  wq.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
-  wq.durability().kind = dds::VOLATILE_DURABILITY_QOS;
-  wq.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-  wq.history().depth = 1;
-  wq.resource_limits() = dds::ResourceLimitsQosPolicy();
-  wq.data_sharing().off();
-  rq.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
-  rq.durability().kind = dds::VOLATILE_DURABILITY_QOS;
-  rq.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-  rq.history().depth = 1;
-  rq.resource_limits() = dds::ResourceLimitsQosPolicy();
-  rq.data_sharing().off();
+  const auto newest_only = [](auto& q) {  // the same on both ends, or they do not match
+    q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
+    q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+    q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+    q.history().depth = 1;
+    q.resource_limits() = dds::ResourceLimitsQosPolicy();
+    q.data_sharing().off();
+  };
+  newest_only(wq);
+  newest_only(rq);
   d.alive_listener = std::make_unique<Impl::AliveListener>(&d);
   d.alive_reader = d.subscriber->create_datareader(d.alive_topic, rq, d.alive_listener.get(),
                                                    dds::StatusMask::data_available());
