@@ -278,9 +278,11 @@ int main(int argc, char** argv) {
     t["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
     io::write_json_atomic(files_dir / "traffic.json", t);
     spdlog::info("agent {}: finished {} steps in {:.2f} s", id, completed, t["wall_time_s"].get<double>());
+    process::bound_teardown(std::chrono::seconds(10), 0);
     return 0;
   } catch (const std::exception& e) {
     spdlog::error("agent {}: {}", id, e.what());
+    process::bound_teardown(std::chrono::seconds(10), 1);
     return 1;
   }
 }

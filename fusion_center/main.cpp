@@ -84,9 +84,11 @@ int main(int argc, char** argv) {
                            {"gate_rejections_by_observer", gate_by_observer(center.filter())},
                            {"wall_time_s", std::chrono::duration<double>(Clock::now() - wall_start).count()}});
     spdlog::info("fusion center: finished at step {}", center.step());
+    process::bound_teardown(std::chrono::seconds(10), 0);
     return 0;
   } catch (const std::exception& e) {
     spdlog::error("fusion center: {}", e.what());
+    process::bound_teardown(std::chrono::seconds(10), 1);
     return 1;
   }
 }

@@ -5,3 +5,4 @@ coopnav_add_gtest(NAME test_fault_plans SOURCES test_fault_plans.cpp
   LIBS coopnav_process coopnav_protocol coopnav_io nlohmann_json::nlohmann_json LABELS dds multiprocess faults TIMEOUT 300 LOCK dds)
 add_dependencies(test_fault_plans coopnav coopnav-agent coopnav-fusion-center)
 target_compile_definitions(test_fault_plans PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>")
+coopnav_add_gtest(NAME test_process_unit SOURCES test_process_unit.cpp LIBS coopnav_process LABELS cli)

@@ -388,5 +388,5 @@ TEST(RoundTrip, EveryTypeHasATopicAndSerializes) {
     (void)through_cdr(sample);
     ++n;
   });
-  EXPECT_EQ(n, 22u);
+  EXPECT_EQ(n, 23u);
 }

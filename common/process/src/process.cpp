@@ -7,6 +7,8 @@
 #include <ctime>
 #include <fstream>
 #include <random>
+#include <string>
+#include <thread>
 
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -82,6 +84,17 @@ void setup_logging(const std::string& level, const std::filesystem::path& file, 
   logger->set_level(spdlog::level::from_str(level));
   logger->flush_on(spdlog::level::info);
   spdlog::set_default_logger(logger);
+}
+
+void bound_teardown(std::chrono::seconds limit, int exit_code) {
+  std::thread([limit, exit_code] {
+    std::this_thread::sleep_for(limit);
+    // Plain write(2): spdlog and stdio may be half torn down by now.
+    const std::string m = "coopnav: teardown took more than " + std::to_string(limit.count()) +
+                          " s (Fast DDS); exiting with " + std::to_string(exit_code) + ", everything was written\n";
+    [[maybe_unused]] const auto n = ::write(2, m.data(), m.size());
+    ::_exit(exit_code);
+  }).detach();
 }
 
 std::uint32_t next_incarnation(const std::filesystem::path& dir) {

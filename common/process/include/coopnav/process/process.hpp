@@ -45,6 +45,12 @@ inline const char* kFusionCenterName = "coopnav-fusion-center";
 /// `append`: keep what the file holds (a restarted process).
 void setup_logging(const std::string& level, const std::filesystem::path& file = {}, bool append = false);
 
+/// Called once a process has written everything it owes: if what comes after (the DDS entities' deletion, Fast
+/// DDS's threads at exit) takes longer than `limit`, says so on stderr and ends the process with `exit_code`
+/// (nothing is left to flush). A finished agent was once kept alive there for 90 s, until `coopnav run --timeout`
+/// killed it, after peers had been SIGKILLed (Fast DDS 2.9.1; RELIABILITY.md).
+void bound_teardown(std::chrono::seconds limit, int exit_code);
+
 /// This process's incarnation (its start, Unix seconds), strictly greater than the one recorded in
 /// DIR/incarnation by a previous run of the same robot (a restart within the same second gets +1); records it.
 std::uint32_t next_incarnation(const std::filesystem::path& dir);
