@@ -7,16 +7,20 @@ the lowest of the agents' (lockstep). From the samples (wall time, step) it repo
   first   steps/s over the first tenth of the steps   (from step 0.0 K to 0.1 K)
   last    steps/s over the last tenth of the steps    (from step 0.9 K to K)
   ratio   last / first   (1.0: no slow-down; issue 13 asks for >= 0.9)
+  alone   steps/s of a fresh team replaying only the last tenth's data (--window): the data's density changes
+          along a run, so last / alone is the slow-down the run's length alone causes (1.0: none)
   wall    seconds from the launch to the exit of `coopnav run` (start-up, discovery and the result files included)
   CPU     user + system CPU ms per step of `coopnav run` and all its processes, first and last tenth: on a machine
           shared with others the wall-clock rates follow their load, the CPU per step much less
 
 The time at which a step is reached is interpolated linearly between the samples that bracket it, so the rates are
-exact to about --poll / (duration of a tenth). --json FILE keeps every row and the load average.
+exact to about --poll / (duration of a tenth). --json FILE keeps every row, the load average and the samples
+(trace: [wall s, team step, CPU s]).
 usage:
   step_rate.py --bin BUILD/bin --dataset ../shared/data/mrclam/MRCLAM_Dataset6
                [--algorithms dead_reckoning,centralized,imdcl,imdcl_alt,ci] [--landmarks both|with|without]
                [--window START,DURATION] [--qos FILE:PROFILE] [--domain D] [--poll 0.2] [--out DIR] [--json FILE]
+               [--no-alone] [--dt 0.02]
 """
 import argparse
 import glob
@@ -82,13 +86,34 @@ def time_at(samples, step, col=0):
     return samples[-1][col]
 
 
-def run_one(args, algorithm, landmarks, out):
+def first_time(path):
+    """The time (first column) of the first data line of an MRCLAM .dat file."""
+    with open(path) as f:
+        for line in f:
+            if line.strip() and not line.startswith("#"):
+                return float(line.split()[0])
+    raise SystemExit("no data line in " + path)
+
+
+def dataset_start(dataset):
+    """The start of a whole-dataset run in s from the time origin, as coopnav computes it (mrclam_window in
+    common/datasets/src/mrclam_run.cpp): origin = the first time of any file, start = the latest first odometry
+    or ground-truth time of a robot."""
+    firsts = {}
+    for path in glob.glob(os.path.join(dataset, "Robot*_*.dat")):
+        robot, kind = os.path.basename(path)[:-4].split("_")
+        firsts[(robot, kind)] = first_time(path)
+    origin = min(firsts.values())
+    return max(t for (_, kind), t in firsts.items() if kind in ("Odometry", "Groundtruth")) - origin
+
+
+def run_one(args, algorithm, landmarks, out, window=None):
     cmd = [os.path.join(args.bin, "coopnav"), "run", "--dataset", args.dataset, "--algorithms", algorithm,
            "--out", out, "--no-plots"]
     if not landmarks:
         cmd.append("--no-landmarks")
-    if args.window:
-        cmd += ["--window", args.window]
+    if window:
+        cmd += ["--window", window]
     if args.qos:
         cmd += ["--qos", args.qos]
     if args.domain is not None:
@@ -124,9 +149,12 @@ def run_one(args, algorithm, landmarks, out):
     for i in range(10):
         lo, hi = first_step + k * i // 10, first_step + k * (i + 1) // 10
         tenths.append((hi - lo) / max(1e-9, time_at(samples, hi) - time_at(samples, lo)))
-    return {"algorithm": algorithm, "landmarks": landmarks, "steps": total, "first_steps_per_s": first,
+    overall = (total - first_step) / max(1e-9, time_at(samples, total) - time_at(samples, first_step))
+    return {"algorithm": algorithm, "landmarks": landmarks, "steps": total, "first_step": first_step,
+            "last_tenth_from": c, "steps_per_s": overall, "first_steps_per_s": first,
             "last_steps_per_s": last, "ratio": last / first, "wall_s": wall,
             "cpu_ms_per_step_first": cpu_first, "cpu_ms_per_step_last": cpu_last, "samples": len(samples), "steps_per_s_by_tenth": tenths,
+            "trace": [[round(t, 3), st, round(cpu, 3)] for t, st, cpu in samples],
             "load_before": load0, "load_after": os.getloadavg()[0]}
 
 
@@ -142,6 +170,8 @@ def main():
     ap.add_argument("--poll", type=float, default=0.2)
     ap.add_argument("--out", help="keep the run directories here (default: a temporary directory)")
     ap.add_argument("--json")
+    ap.add_argument("--dt", type=float, default=0.02, help="the replay's step (configs/mrclam/dataset6.yaml)")
+    ap.add_argument("--no-alone", action="store_true", help="skip replaying the last tenth's data alone")
     args = ap.parse_args()
     if not os.path.isdir(args.dataset):
         raise SystemExit("no dataset at " + args.dataset)
@@ -149,22 +179,34 @@ def main():
     os.makedirs(out, exist_ok=True)
     modes = {"both": [False, True], "with": [True], "without": [False]}[args.landmarks]
     rows = []
-    print("| algorithm | landmarks | steps | first tenth (steps/s) | last tenth (steps/s) | last/first | wall (s) "
-          "| CPU ms/step first -> last tenth |")
-    print("|---|---|---:|---:|---:|---:|---:|---|")
+    start = float(args.window.split(",")[0]) if args.window else dataset_start(args.dataset)
+    print("| algorithm | landmarks | steps | first tenth (steps/s) | last tenth (steps/s) | last/first "
+          "| last tenth's data alone (steps/s) | last/alone | wall (s) | CPU ms/step first -> last tenth |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---|")
     for landmarks in modes:
         for algorithm in args.algorithms.split(","):
-            r = run_one(args, algorithm, landmarks, os.path.join(out, "%s_%s" % (algorithm, "lm" if landmarks else "nolm")))
+            name = "%s_%s" % (algorithm, "lm" if landmarks else "nolm")
+            r = run_one(args, algorithm, landmarks, os.path.join(out, name), args.window)
+            # The same data as the last tenth, replayed by a fresh team: what that part of the data costs without
+            # the run's length before it (the data's density changes along a run; this separates the two).
+            r["alone_steps_per_s"] = r["last_vs_alone"] = None
+            if not args.no_alone:
+                w = "%.3f,%.3f" % (start + r["last_tenth_from"] * args.dt, (r["steps"] - r["last_tenth_from"]) * args.dt)
+                alone = run_one(args, algorithm, landmarks, os.path.join(out, name + "_alone"), w)
+                r["alone_window"], r["alone_steps_per_s"] = w, alone["steps_per_s"]
+                r["last_vs_alone"] = r["last_steps_per_s"] / alone["steps_per_s"]
             rows.append(r)
-            print("| %s | %s | %d | %.0f | %.0f | %.2f | %.1f | %.2f -> %.2f |" % (
+            opt = lambda v, fmt: "–" if v is None else fmt % v
+            print("| %s | %s | %d | %.0f | %.0f | %.2f | %s | %s | %.1f | %.2f -> %.2f |" % (
                 algorithm, "yes" if landmarks else "no", r["steps"], r["first_steps_per_s"], r["last_steps_per_s"],
-                r["ratio"], r["wall_s"], r["cpu_ms_per_step_first"], r["cpu_ms_per_step_last"]), flush=True)
+                r["ratio"], opt(r["alone_steps_per_s"], "%.0f"), opt(r["last_vs_alone"], "%.2f"), r["wall_s"],
+                r["cpu_ms_per_step_first"], r["cpu_ms_per_step_last"]), flush=True)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=1)
-    bad = [r for r in rows if r["ratio"] < 0.9]
+    bad = [r for r in rows if r["ratio"] < 0.9 or (r["last_vs_alone"] is not None and r["last_vs_alone"] < 0.9)]
     if bad:
-        print("slower at the end than 0.9 x the start: " + ", ".join(
+        print("slower at the end than 0.9 x the start or than the same data alone: " + ", ".join(
             "%s%s" % (r["algorithm"], "" if r["landmarks"] else " (no landmarks)") for r in bad))
     return 1 if bad else 0
 

@@ -76,6 +76,10 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <!-- no HEARTBEAT with every DATA once the history is full (Fast DDS piggybacks one then, and every reader
+             answers with an ACKNACK: 2.6x the packets per step after step 4000); the periodic heartbeat below
+             repairs the rare loss on loopback within 0.1 s (BENCHMARKS.md, step rate) -->
+        <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
       </qos>
       <!-- reliability timings: a lost sample is repaired within ~0.1 s (Fast DDS' default heartbeat is 3 s) -->
       <times>
@@ -136,6 +140,10 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <!-- no HEARTBEAT with every DATA once the history is full (Fast DDS piggybacks one then, and every reader
+             answers with an ACKNACK: 2.6x the packets per step after step 4000); the periodic heartbeat below
+             repairs the rare loss on loopback within 0.1 s (BENCHMARKS.md, step rate) -->
+        <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
       </qos>
       <!-- reliability timings: a lost sample is repaired within ~0.1 s (Fast DDS' default heartbeat is 3 s) -->
       <times>
@@ -197,6 +205,10 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <!-- no HEARTBEAT with every DATA once the history is full (Fast DDS piggybacks one then, and every reader
+             answers with an ACKNACK: 2.6x the packets per step after step 4000); the periodic heartbeat below
+             repairs the rare loss on loopback within 0.1 s (BENCHMARKS.md, step rate) -->
+        <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
       </qos>
       <!-- reliability timings: a lost sample is repaired within ~0.1 s (Fast DDS' default heartbeat is 3 s) -->
       <times>

@@ -7,7 +7,11 @@
 // with the old key it got 8020 samples spread over 12079 sequence numbers (or nothing in 60 s).
 #include <gtest/gtest.h>
 
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+
+#include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <set>
 #include <thread>
 
@@ -31,6 +35,19 @@ msg::Estimate estimate(std::uint64_t seq, long long step, std::uint32_t robot) {
   e.P().cols(3);
   e.P().data(std::vector<double>(9, 0.01));
   return e;
+}
+
+// The RTPS submessage ids of each message a participant sends (RTPS 2.x: a 20-byte header, then submessages of
+// a 4-byte header: id, flags (bit 0: little endian), octetsToNextHeader).
+std::set<unsigned char> submessages(const unsigned char* d, std::size_t n) {
+  std::set<unsigned char> ids;
+  for (std::size_t i = 20; i + 4 <= n;) {
+    ids.insert(d[i]);
+    const std::size_t len = (d[i + 1] & 1) ? (d[i + 2] | d[i + 3] << 8) : (d[i + 2] << 8 | d[i + 3]);
+    if (len == 0) break;  // the last submessage extends to the end
+    i += 4 + len;
+  }
+  return ids;
 }
 
 }  // namespace
@@ -86,4 +103,65 @@ TEST(WriterHistory, NoMessageTypeHasAKey) {
     ++types;
   });
   EXPECT_GE(types, 20);
+}
+
+// Once a writer's KEEP_LAST history is full (after `depth` samples, step 4000 of a run), Fast DDS 2.9.1 puts a
+// HEARTBEAT into every DATA message (StatefulWriter's piggyback while the history is full) and every reader
+// answers each with an ACKNACK: 2.6 times the packets per step from then on, and a whole MRCLAM run that was at
+// 1250 steps/s in its first tenth fell to 750 (BENCHMARKS.md, step rate). The shipped reliable profiles turn the
+// piggyback off; the periodic heartbeat (0.1 s) remains. Counted on the wire: of the DATA messages written after
+// the history is full, how many carry a HEARTBEAT (with the piggyback: all of them).
+// (`shm` is not counted: the tap sees UDP only.)
+void expect_no_heartbeat_in_every_data_message(const std::string& profile, int domain_offset) {
+  SCOPED_TRACE("profile " + profile);
+  eprosima::fastrtps::LibrarySettingsAttributes lib;  // on the wire, not by intra-process delivery
+  lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
+  constexpr unsigned char kHeartbeat = 0x07, kData = 0x15;
+  std::atomic<bool> counting{false};
+  std::atomic<long> data{0}, data_with_heartbeat{0};
+  const int domain = test::private_domain(domain_offset);
+  auto config = test::dds_config(profile, 0, domain);
+  config.wire_tap = [&](const unsigned char* d, std::size_t n) {
+    if (!counting) return;
+    const auto ids = submessages(d, n);
+    if (!ids.count(kData)) return;
+    ++data;
+    if (ids.count(kHeartbeat)) ++data_with_heartbeat;
+  };
+  transport::DdsBus center(config);
+  transport::DdsBus agent(test::dds_config(profile, 1, domain));
+  const int depth = center.history_depth();
+  ASSERT_GT(depth, 0);
+  std::uint64_t got = 0;
+  agent.subscribe<msg::Estimate>([&](const msg::Estimate& e) { got = e.seq(); });
+  center.prepare<msg::Estimate>();
+  const auto matched = std::chrono::steady_clock::now() + 20s;
+  while (center.matched("coopnav/Estimate").writer_matched == 0 && std::chrono::steady_clock::now() < matched) {
+    agent.poll(20ms);
+  }
+  ASSERT_GT(center.matched("coopnav/Estimate").writer_matched, 0) << "the reader did not match in 20 s";
+  // As in a run: one sample, then wait for it, so each goes in a message of its own.
+  const auto send = [&](std::uint64_t seq) {
+    center.publish(estimate(seq, static_cast<long long>(seq), 1));
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    while (got < seq && std::chrono::steady_clock::now() < deadline) agent.poll(1ms);
+    return got >= seq;
+  };
+  std::uint64_t seq = 0;
+  while (seq < static_cast<std::uint64_t>(depth) + 10) ASSERT_TRUE(send(++seq)) << "sample " << seq << " lost";
+  counting = true;
+  for (int i = 0; i < 300; ++i) ASSERT_TRUE(send(++seq)) << "sample " << seq << " lost";
+  counting = false;
+  ASSERT_GE(data.load(), 300) << "the tap saw fewer DATA messages than samples written: the count proves nothing";
+  EXPECT_LT(data_with_heartbeat.load(), data.load() / 5)
+      << data_with_heartbeat.load() << " of " << data.load()
+      << " DATA messages written with a full history carry a HEARTBEAT (heartbeat piggyback on)";
+  std::printf("[figure] %s: full KEEP_LAST %d history, %ld of %ld DATA messages carry a HEARTBEAT\n",
+              profile.c_str(), depth, data_with_heartbeat.load(), data.load());
+}
+
+TEST(WriterHistory, AFullHistoryDoesNotPutAHeartbeatInEveryDataMessage) {
+  expect_no_heartbeat_in_every_data_message("default", 42);
+  expect_no_heartbeat_in_every_data_message("udp_loopback", 43);
 }
