@@ -10,6 +10,8 @@ the lowest of the agents' (lockstep). From the samples (wall time, step) it repo
   alone   steps/s of a fresh team replaying only the last tenth's data (--window): the data's density changes
           along a run, so last / alone is the slow-down the run's length alone causes (1.0: none)
   wall    seconds from the launch to the exit of `coopnav run` (start-up, discovery and the result files included)
+  packets loopback packets per team step, first and last tenth (and the last tenth's data alone): the
+          transport's work per step, which the machine's load does not change (/proc/net/dev)
   CPU     user + system CPU ms per step of `coopnav run` and all its processes, first and last tenth: on a machine
           shared with others the wall-clock rates follow their load, the CPU per step much less
 
@@ -74,6 +76,18 @@ def tree_cpu_s(root):
     return total / os.sysconf("SC_CLK_TCK")
 
 
+def loopback_packets():
+    """Packets the loopback interface has carried (/proc/net/dev, lo's receive count; every packet of a run on one
+    host goes through it). Per team step it is the transport's work per step, which other processes' CPU load
+    does not change (their own loopback traffic would)."""
+    with open("/proc/net/dev") as f:
+        for line in f:
+            name, _, rest = line.partition(":")
+            if name.strip() == "lo":
+                return int(rest.split()[1])
+    return 0
+
+
 def time_at(samples, step, col=0):
     """Wall time at which the team reached `step`, interpolated between samples [(t, step)]."""
     prev = samples[0]
@@ -128,7 +142,7 @@ def run_one(args, algorithm, landmarks, out, window=None):
         steps = [last_step(f) for f in glob.glob(os.path.join(out, "**", "agent_*", "state.csv"), recursive=True)]
         steps = [s for s in steps if s is not None]
         if steps:
-            samples.append((time.monotonic() - t0, min(steps), tree_cpu_s(p.pid)))
+            samples.append((time.monotonic() - t0, min(steps), tree_cpu_s(p.pid), loopback_packets()))
         if done:
             break
         time.sleep(args.poll)
@@ -145,16 +159,21 @@ def run_one(args, algorithm, landmarks, out, window=None):
     # CPU seconds of every process per step: what the load of others does not inflate.
     cpu_first = (time_at(samples, b, 2) - time_at(samples, a, 2)) / max(1, b - a) * 1e3
     cpu_last = (time_at(samples, d, 2) - time_at(samples, c, 2)) / max(1, d - c) * 1e3
+    packets_first = (time_at(samples, b, 3) - time_at(samples, a, 3)) / max(1, b - a)
+    packets_last = (time_at(samples, d, 3) - time_at(samples, c, 3)) / max(1, d - c)
     tenths = []
     for i in range(10):
         lo, hi = first_step + k * i // 10, first_step + k * (i + 1) // 10
         tenths.append((hi - lo) / max(1e-9, time_at(samples, hi) - time_at(samples, lo)))
+    packets_overall = (time_at(samples, total, 3) - time_at(samples, first_step, 3)) / max(1, total - first_step)
     overall = (total - first_step) / max(1e-9, time_at(samples, total) - time_at(samples, first_step))
     return {"algorithm": algorithm, "landmarks": landmarks, "steps": total, "first_step": first_step,
-            "last_tenth_from": c, "steps_per_s": overall, "first_steps_per_s": first,
-            "last_steps_per_s": last, "ratio": last / first, "wall_s": wall,
+            "last_tenth_from": c, "steps_per_s": overall,
+            "packets_per_step_overall": packets_overall, "first_steps_per_s": first,
+            "last_steps_per_s": last, "ratio": last / max(first, 1e-9), "wall_s": wall,
             "cpu_ms_per_step_first": cpu_first, "cpu_ms_per_step_last": cpu_last, "samples": len(samples), "steps_per_s_by_tenth": tenths,
-            "trace": [[round(t, 3), st, round(cpu, 3)] for t, st, cpu in samples],
+            "packets_per_step_first": packets_first, "packets_per_step_last": packets_last,
+            "trace": [[round(t, 3), st, round(cpu, 3), pk] for t, st, cpu, pk in samples],
             "load_before": load0, "load_after": os.getloadavg()[0]}
 
 
@@ -181,8 +200,9 @@ def main():
     rows = []
     start = float(args.window.split(",")[0]) if args.window else dataset_start(args.dataset)
     print("| algorithm | landmarks | steps | first tenth (steps/s) | last tenth (steps/s) | last/first "
-          "| last tenth's data alone (steps/s) | last/alone | wall (s) | CPU ms/step first -> last tenth |")
-    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---|")
+          "| last tenth's data alone (steps/s) | last/alone | wall (s) | CPU ms/step first -> last tenth "
+          "| loopback packets/step first -> last tenth (alone) |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---|---|")
     for landmarks in modes:
         for algorithm in args.algorithms.split(","):
             name = "%s_%s" % (algorithm, "lm" if landmarks else "nolm")
@@ -190,17 +210,19 @@ def main():
             # The same data as the last tenth, replayed by a fresh team: what that part of the data costs without
             # the run's length before it (the data's density changes along a run; this separates the two).
             r["alone_steps_per_s"] = r["last_vs_alone"] = None
-            if not args.no_alone:
+            if not args.no_alone and algorithm != "dead_reckoning":  # its agents send nothing and wait for nobody
                 w = "%.3f,%.3f" % (start + r["last_tenth_from"] * args.dt, (r["steps"] - r["last_tenth_from"]) * args.dt)
                 alone = run_one(args, algorithm, landmarks, os.path.join(out, name + "_alone"), w)
                 r["alone_window"], r["alone_steps_per_s"] = w, alone["steps_per_s"]
-                r["last_vs_alone"] = r["last_steps_per_s"] / alone["steps_per_s"]
+                r["last_vs_alone"] = r["last_steps_per_s"] / max(alone["steps_per_s"], 1e-9)
+                r["alone_packets_per_step"] = alone["packets_per_step_overall"]
             rows.append(r)
             opt = lambda v, fmt: "–" if v is None else fmt % v
-            print("| %s | %s | %d | %.0f | %.0f | %.2f | %s | %s | %.1f | %.2f -> %.2f |" % (
+            print("| %s | %s | %d | %.0f | %.0f | %.2f | %s | %s | %.1f | %.2f -> %.2f | %.1f -> %.1f (%s) |" % (
                 algorithm, "yes" if landmarks else "no", r["steps"], r["first_steps_per_s"], r["last_steps_per_s"],
                 r["ratio"], opt(r["alone_steps_per_s"], "%.0f"), opt(r["last_vs_alone"], "%.2f"), r["wall_s"],
-                r["cpu_ms_per_step_first"], r["cpu_ms_per_step_last"]), flush=True)
+                r["cpu_ms_per_step_first"], r["cpu_ms_per_step_last"], r["packets_per_step_first"],
+                r["packets_per_step_last"], opt(r.get("alone_packets_per_step"), "%.1f")), flush=True)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=1)
