@@ -29,8 +29,10 @@ bench: build
 # Debug build with address and undefined-behaviour sanitizers, then the tests (agent processes inherit the
 # options). new_delete_type_mismatch=0: one defect inside Debian's libfastrtps 2.9.1, not in coopnav: deleting
 # a participant frees a StatisticsReaderImpl through RTPSReader::~RTPSReader with the base's size. Every other
-# ASan check stays on; UBSan findings stop the test (halt_on_error) instead of scrolling past.
-SANITIZE_ENV = ASAN_OPTIONS=new_delete_type_mismatch=0:detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# ASan check stays on; UBSan findings stop the test (halt_on_error) instead of scrolling past. tests/lsan.supp: the
+# leaks of Fast DDS 2.9.1's security plugins (PKI-DH handshake with a foreign CA), each with its reason.
+SANITIZE_ENV = ASAN_OPTIONS=new_delete_type_mismatch=0:detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+               LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp
 sanitize:
 	@$(SANITIZE_ENV) $(MAKE) test BUILD=build-sanitize TYPE=Sanitize
 

@@ -357,7 +357,10 @@ TEST(MultiProcessTeams, TwoTeamsOnOneDomainNeverHearEachOther) {
       }
       rows += got.size();
       std::ifstream f(dir / "traffic.json");
-      for (const auto& [reason, n] : nlohmann::json::parse(f).at("rejections").items()) rejected += n.get<std::size_t>();
+      // A named object: a range-for over parse(f).at(...).items() used the parsed json after it was destroyed
+      // (only the last temporary of the range expression lives through the loop; ASan: heap-use-after-free).
+      const auto traffic = nlohmann::json::parse(f);
+      for (const auto& [reason, n] : traffic.at("rejections").items()) rejected += n.get<std::size_t>();
       std::ifstream log(dir / "agent.log");
       const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
       EXPECT_EQ(text.find("lost (liveliness)"), std::string::npos) << spec->qos << " robot " << id << ":\n" << text;
