@@ -7,8 +7,9 @@ the lowest of the agents' (lockstep). From the samples (wall time, step) it repo
   first   steps/s over the first tenth of the steps   (from step 0.0 K to 0.1 K)
   last    steps/s over the last tenth of the steps    (from step 0.9 K to K)
   ratio   last / first   (1.0: no slow-down; issue 13 asks for >= 0.9)
-  alone   steps/s of a fresh team replaying only the last tenth's data (--window): the data's density changes
-          along a run, so last / alone is the slow-down the run's length alone causes (1.0: none)
+  alone   steps/s of a fresh team over only the last tenth's data (--window from --warm steps before it, those
+          not measured, so its histories are full as in the whole run): the data's density changes along a run,
+          so last / alone is the slow-down the run's length alone causes (1.0: none)
   wall    seconds from the launch to the exit of `coopnav run` (start-up, discovery and the result files included)
   packets loopback packets per team step, first and last tenth (and the last tenth's data alone): the
           transport's work per step, which the machine's load does not change (/proc/net/dev)
@@ -22,7 +23,7 @@ usage:
   step_rate.py --bin BUILD/bin --dataset ../shared/data/mrclam/MRCLAM_Dataset6
                [--algorithms dead_reckoning,centralized,imdcl,imdcl_alt,ci] [--landmarks both|with|without]
                [--window START,DURATION] [--qos FILE:PROFILE] [--domain D] [--poll 0.2] [--out DIR] [--json FILE]
-               [--no-alone] [--dt 0.02]
+               [--no-alone] [--warm 5000] [--dt 0.02]
 """
 import argparse
 import glob
@@ -121,7 +122,7 @@ def dataset_start(dataset):
     return max(t for (_, kind), t in firsts.items() if kind in ("Odometry", "Groundtruth")) - origin
 
 
-def run_one(args, algorithm, landmarks, out, window=None):
+def run_one(args, algorithm, landmarks, out, window=None, measure_from=None):
     cmd = [os.path.join(args.bin, "coopnav"), "run", "--dataset", args.dataset, "--algorithms", algorithm,
            "--out", out, "--no-plots"]
     if not landmarks:
@@ -165,8 +166,9 @@ def run_one(args, algorithm, landmarks, out, window=None):
     for i in range(10):
         lo, hi = first_step + k * i // 10, first_step + k * (i + 1) // 10
         tenths.append((hi - lo) / max(1e-9, time_at(samples, hi) - time_at(samples, lo)))
-    packets_overall = (time_at(samples, total, 3) - time_at(samples, first_step, 3)) / max(1, total - first_step)
-    overall = (total - first_step) / max(1e-9, time_at(samples, total) - time_at(samples, first_step))
+    m0 = first_step if measure_from is None else max(first_step, measure_from)  # steps before m0: warm-up
+    packets_overall = (time_at(samples, total, 3) - time_at(samples, m0, 3)) / max(1, total - m0)
+    overall = (total - m0) / max(1e-9, time_at(samples, total) - time_at(samples, m0))
     return {"algorithm": algorithm, "landmarks": landmarks, "steps": total, "first_step": first_step,
             "last_tenth_from": c, "steps_per_s": overall,
             "packets_per_step_overall": packets_overall, "first_steps_per_s": first,
@@ -191,6 +193,8 @@ def main():
     ap.add_argument("--json")
     ap.add_argument("--dt", type=float, default=0.02, help="the replay's step (configs/mrclam/dataset6.yaml)")
     ap.add_argument("--no-alone", action="store_true", help="skip replaying the last tenth's data alone")
+    ap.add_argument("--warm", type=int, default=5000,
+                    help="steps the alone run replays before the last tenth's data, unmeasured (> the history depth)")
     args = ap.parse_args()
     if not os.path.isdir(args.dataset):
         raise SystemExit("no dataset at " + args.dataset)
@@ -211,8 +215,12 @@ def main():
             # the run's length before it (the data's density changes along a run; this separates the two).
             r["alone_steps_per_s"] = r["last_vs_alone"] = None
             if not args.no_alone and algorithm != "dead_reckoning":  # its agents send nothing and wait for nobody
-                w = "%.3f,%.3f" % (start + r["last_tenth_from"] * args.dt, (r["steps"] - r["last_tenth_from"]) * args.dt)
-                alone = run_one(args, algorithm, landmarks, os.path.join(out, name + "_alone"), w)
+                # It starts --warm steps earlier and is measured from there on, so that its writers' histories are
+                # as full as the whole run's (KEEP_LAST 4000 of the shipped profiles) when the measured part begins.
+                warm = min(args.warm, r["last_tenth_from"])
+                w = "%.3f,%.3f" % (start + (r["last_tenth_from"] - warm) * args.dt,
+                                   (r["steps"] - r["last_tenth_from"] + warm) * args.dt)
+                alone = run_one(args, algorithm, landmarks, os.path.join(out, name + "_alone"), w, measure_from=warm)
                 r["alone_window"], r["alone_steps_per_s"] = w, alone["steps_per_s"]
                 r["last_vs_alone"] = r["last_steps_per_s"] / max(alone["steps_per_s"], 1e-9)
                 r["alone_packets_per_step"] = alone["packets_per_step_overall"]
