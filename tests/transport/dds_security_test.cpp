@@ -49,11 +49,7 @@ const std::string& material() {
 
 // Participants of one process would otherwise hand samples over in memory (Fast DDS intraprocess delivery),
 // past the transports and their security: these tests want every sample on the wire.
-void no_intraprocess() {
-  eprosima::fastrtps::LibrarySettingsAttributes l;
-  l.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
-  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(l);
-}
+using test::no_intraprocess;
 
 #define REQUIRE_MATERIAL()                                                                              \
   no_intraprocess();                                                                                    \

@@ -8,12 +8,21 @@
 #include <random>
 #include <string>
 
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+
 #include "coopnav/transport/dds_bus.hpp"
 
 namespace coopnav::test {
 
 /// A DDS domain of its own for this test process, so concurrent test runs never see each other.
 inline int private_domain(int offset = 0) { return 1 + (static_cast<int>(::getpid()) * 31 + offset) % 230; }
+
+/// Participants of this process talk over the wire, not by Fast DDS' intra-process delivery (for wire taps).
+inline void no_intraprocess() {
+  eprosima::fastrtps::LibrarySettingsAttributes l;
+  l.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(l);
+}
 
 inline std::string profiles_file() { return std::string(COOPNAV_SOURCE_DIR) + "/configs/qos/profiles.xml"; }
 

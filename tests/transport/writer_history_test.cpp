@@ -7,8 +7,6 @@
 // with the old key it got 8020 samples spread over 12079 sequence numbers (or nothing in 60 s).
 #include <gtest/gtest.h>
 
-#include <fastrtps/xmlparser/XMLProfileManager.h>
-
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -114,9 +112,7 @@ TEST(WriterHistory, NoMessageTypeHasAKey) {
 // (`shm` is not counted: the tap sees UDP only.)
 void expect_no_heartbeat_in_every_data_message(const std::string& profile, int domain_offset) {
   SCOPED_TRACE("profile " + profile);
-  eprosima::fastrtps::LibrarySettingsAttributes lib;  // on the wire, not by intra-process delivery
-  lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
-  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
+  test::no_intraprocess();  // on the wire, not by intra-process delivery
   constexpr unsigned char kHeartbeat = 0x07, kData = 0x15;
   std::atomic<bool> counting{false};
   std::atomic<long> data{0}, data_with_heartbeat{0};
