@@ -67,6 +67,11 @@
       </rtps>
     </participant>
     <data_writer profile_name="default_writer">
+      <!-- payloads at each sample's own size, reused: the default policy (PREALLOCATED_WITH_REALLOC) allocates every
+           payload at the type's maximum CDR size (MeasurementSet 329 kB, LandmarkMessage 85 kB) and zeroes it: a centralized
+           agent's 4000-sample MeasurementSet history reached 600 MB RSS, and the run went at half speed while it
+           filled (BENCHMARKS.md, step rate) -->
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
         <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
@@ -89,6 +94,7 @@
       </times>
     </data_writer>
     <data_reader profile_name="default_reader">
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
         <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
@@ -132,6 +138,7 @@
       </rtps>
     </participant>
     <data_writer profile_name="shm_writer">
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
         <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
@@ -153,6 +160,7 @@
       </times>
     </data_writer>
     <data_reader profile_name="shm_reader">
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
         <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
@@ -196,6 +204,7 @@
       </rtps>
     </participant>
     <data_writer profile_name="udp_loopback_writer">
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
         <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
@@ -218,6 +227,7 @@
       </times>
     </data_writer>
     <data_reader profile_name="udp_loopback_reader">
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
         <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
@@ -263,6 +273,7 @@
       </rtps>
     </participant>
     <data_writer profile_name="best_effort_writer">
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
         <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
@@ -281,6 +292,7 @@
       </times>
     </data_writer>
     <data_reader profile_name="best_effort_reader">
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
         <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
@@ -325,6 +337,7 @@
       </rtps>
     </participant>
     <data_writer profile_name="best_effort_udp_writer">
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
         <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
@@ -343,6 +356,7 @@
       </times>
     </data_writer>
     <data_reader profile_name="best_effort_udp_reader">
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
         <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
@@ -387,6 +401,7 @@
       </rtps>
     </participant>
     <data_writer profile_name="namespace_writer">
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
         <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->
@@ -405,6 +420,7 @@
       </times>
     </data_writer>
     <data_reader profile_name="namespace_reader">
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4000</depth></historyQos>
         <!-- topics have no key (idl/Common.idl): one instance per writer; the instance limits are unused -->

@@ -7,6 +7,8 @@
 // with the old key it got 8020 samples spread over 12079 sequence numbers (or nothing in 60 s).
 #include <gtest/gtest.h>
 
+#include <malloc.h>
+
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -160,4 +162,47 @@ void expect_no_heartbeat_in_every_data_message(const std::string& profile, int d
 TEST(WriterHistory, AFullHistoryDoesNotPutAHeartbeatInEveryDataMessage) {
   expect_no_heartbeat_in_every_data_message("default", 42);
   expect_no_heartbeat_in_every_data_message("udp_loopback", 43);
+}
+
+// A writer's history holds each sample at its own size. Fast DDS' default memory policy (PREALLOCATED_WITH_REALLOC)
+// allocates every payload at the type's maximum CDR size, 329 kB for a MeasurementSet (unbounded sequences count
+// as 100 elements), however small the sample: a centralized agent's 4000-sample history reached 600 MB, and the run
+// went at half speed while it filled (BENCHMARKS.md, step rate). Measured as the bytes malloc has handed out
+// (mallinfo2) while 1000 two-measurement sets go into the history, for every shipped profile.
+TEST(WriterHistory, HoldsEachSampleAtItsOwnSize) {
+  constexpr int kSamples = 1000;
+  const std::string profiles[] = {"default", "shm", "udp_loopback", "best_effort", "best_effort_udp", "namespace"};
+  int offset = 44;
+  for (const auto& profile : profiles) {
+    SCOPED_TRACE("profile " + profile);
+    transport::DdsBus agent(test::dds_config(profile, 1, test::private_domain(offset++)));
+    ASSERT_GE(agent.history_depth(), kSamples) << "the history must hold every sample for the count to mean anything";
+    agent.prepare<msg::MeasurementSet>();
+    msg::MeasurementSet set;
+    set.sender(1);
+    set.measurements(std::vector<msg::Measurement>(2));
+    for (auto& z : set.measurements()) {
+      z.sender(1);
+      z.z({1.0, 0.5});
+      z.R().rows(2);
+      z.R().cols(2);
+      z.R().data({0.01, 0.0, 0.0, 0.01});
+    }
+    const auto in_use = [] {
+      const struct mallinfo2 m = mallinfo2();
+      return static_cast<double>(m.uordblks + m.hblkhd);
+    };
+    const double before = in_use();
+    for (int i = 1; i <= kSamples; ++i) {
+      set.seq(static_cast<std::uint64_t>(i));
+      set.step(i);
+      agent.publish(set);
+    }
+    const double per_sample = (in_use() - before) / kSamples;
+    const double sample_size = static_cast<double>(transport::TopicTraits<msg::MeasurementSet>::PubSubType().getSerializedSizeProvider(&set)());
+    EXPECT_LT(per_sample, 8 * 1024.0) << "bytes allocated per sample in the history; the sample is " << sample_size
+                                      << " B (at the type's maximum it would be 329 kB)";
+    std::printf("[figure] %s: %.0f B allocated per %.0f-byte MeasurementSet in the writer's history\n", profile.c_str(),
+                per_sample, sample_size);
+  }
 }
