@@ -4,12 +4,13 @@
 
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstring>
-#include <fstream>
 #include <stdexcept>
 #include <thread>
 
@@ -61,15 +62,27 @@ bool LaunchResult::ok() const {
   return true;
 }
 
-long state_lines(const std::filesystem::path& state_csv) {
-  std::ifstream f(state_csv);
-  if (!f) return -1;
-  long n = -1;  // header
-  std::string line;
-  while (std::getline(f, line)) {
-    if (!f.eof()) ++n;  // a line without its newline is not complete yet
+long StateLines::operator()(const std::filesystem::path& state_csv) {
+  struct stat st {};
+  if (::stat(state_csv.c_str(), &st) != 0) {
+    seen_.erase(state_csv);
+    return -1;
   }
-  return n;
+  Seen& s = seen_[state_csv];
+  const auto size = static_cast<std::uintmax_t>(st.st_size);
+  if (s.inode != static_cast<std::uintmax_t>(st.st_ino) || size < s.offset) s = Seen{st.st_ino, 0, 0};
+  const int fd = ::open(state_csv.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return -1;
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::pread(fd, buf, sizeof buf, static_cast<off_t>(s.offset));
+    if (n <= 0) break;
+    s.newlines += std::count(buf, buf + n, '\n');  // a line without its newline is not complete yet
+    s.offset += static_cast<std::uintmax_t>(n);
+    bytes_read_ += static_cast<std::uintmax_t>(n);
+  }
+  ::close(fd);
+  return s.newlines - 1;  // the header
 }
 
 std::filesystem::path executable_dir() {
@@ -80,8 +93,9 @@ namespace {
 
 class Control final : public TeamControl {
 public:
-  Control(const LaunchSpec& spec, std::vector<Child>& children, std::chrono::steady_clock::time_point t0)
-      : spec_(spec), children_(children), t0_(t0) {}
+  Control(const LaunchSpec& spec, std::vector<Child>& children, std::chrono::steady_clock::time_point t0,
+          StateLines& state_lines)
+      : spec_(spec), children_(children), t0_(t0), state_lines_(state_lines) {}
   double elapsed_s() const override {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
   }
@@ -89,13 +103,13 @@ public:
     long lowest = -2;
     for (const auto& c : children_) {
       if (c.robot < 0 || !c.running) continue;
-      const long n = state_lines(spec_.out_dir / c.name / "state.csv") - 1;
+      const long n = state_lines_(spec_.out_dir / c.name / "state.csv") - 1;
       lowest = lowest == -2 ? n : std::min(lowest, n);
     }
     return lowest == -2 ? -1 : std::max(-1L, lowest);
   }
   long steps_of(int id) const override {
-    return state_lines(spec_.out_dir / ("agent_" + std::to_string(id)) / "state.csv") - 1;
+    return state_lines_(spec_.out_dir / ("agent_" + std::to_string(id)) / "state.csv") - 1;
   }
   bool running(int id) const override {
     const Child* c = find(id);
@@ -136,6 +150,7 @@ private:
   const LaunchSpec& spec_;
   std::vector<Child>& children_;
   std::chrono::steady_clock::time_point t0_;
+  StateLines& state_lines_;
 };
 
 }  // namespace
@@ -192,7 +207,8 @@ LaunchResult launch_team(const LaunchSpec& spec, long total_steps, const Progres
     c.start = std::chrono::steady_clock::now();
     children.push_back(c);
   }
-  Control control(spec, children, t0);
+  StateLines state_lines;
+  Control control(spec, children, t0, state_lines);
 
   bool killed_planned = false;
   auto last_progress = std::chrono::steady_clock::now() - std::chrono::seconds(1);

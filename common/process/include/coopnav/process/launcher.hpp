@@ -4,6 +4,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -87,8 +88,25 @@ using ProgressCallback = std::function<void(long lowest_step, long total_steps)>
 
 LaunchResult launch_team(const LaunchSpec& spec, long total_steps, const ProgressCallback& progress = {});
 
-/// Number of complete data lines in a state.csv (header excluded); -1 if absent.
-long state_lines(const std::filesystem::path& state_csv);
+/// Complete data lines (header excluded) of growing state.csv files; -1 for a file that is absent. Each call
+/// reads only what was appended to that file since the previous call, so watching a run's progress costs what the
+/// agents wrote since, not their whole files: reading every agent's whole state.csv every 250 ms grew with the run
+/// (50 MB per look at the end of a 900 s run at 50 Hz) and took the cores from the agents (issue 13, BENCHMARKS.md
+/// "Step rate"). A file that shrank or was replaced is counted again from its start.
+class StateLines {
+public:
+  long operator()(const std::filesystem::path& state_csv);
+  /// Bytes read from all files so far.
+  std::uintmax_t bytes_read() const { return bytes_read_; }
+
+private:
+  struct Seen {
+    std::uintmax_t inode = 0, offset = 0;
+    long newlines = 0;
+  };
+  std::map<std::filesystem::path, Seen> seen_;
+  std::uintmax_t bytes_read_ = 0;
+};
 
 /// The directory of the running executable (to find sibling executables).
 std::filesystem::path executable_dir();
