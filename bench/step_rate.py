@@ -16,11 +16,15 @@ the lowest of the agents' (lockstep). From the samples (wall time, step) it repo
   CPU     user + system CPU ms per step of `coopnav run` and all its processes, first and last tenth: on a machine
           shared with others the wall-clock rates follow their load, the CPU per step much less
 
+--scenario FILE runs a simulated scenario instead (configs/scenarios/stationary_5robots.yaml: measurement statistics
+that do not change along the run, so last / first is the slow-down of the run's length alone; no alone run, and the
+scenario's own landmarks: --landmarks does not apply).
+
 The time at which a step is reached is interpolated linearly between the samples that bracket it, so the rates are
 exact to about --poll / (duration of a tenth). --json FILE keeps every row, the load average and the samples
 (trace: [wall s, team step, CPU s]).
 usage:
-  step_rate.py --bin BUILD/bin --dataset ../shared/data/mrclam/MRCLAM_Dataset6
+  step_rate.py --bin BUILD/bin (--dataset ../shared/data/mrclam/MRCLAM_Dataset6 | --scenario FILE)
                [--algorithms dead_reckoning,centralized,imdcl,imdcl_alt,ci] [--landmarks both|with|without]
                [--window START,DURATION] [--qos FILE:PROFILE] [--domain D] [--poll 0.2] [--out DIR] [--json FILE]
                [--no-alone] [--warm 5000] [--dt 0.02]
@@ -123,9 +127,9 @@ def dataset_start(dataset):
 
 
 def run_one(args, algorithm, landmarks, out, window=None, measure_from=None):
-    cmd = [os.path.join(args.bin, "coopnav"), "run", "--dataset", args.dataset, "--algorithms", algorithm,
-           "--out", out, "--no-plots"]
-    if not landmarks:
+    source = [args.scenario] if args.scenario else ["--dataset", args.dataset]
+    cmd = [os.path.join(args.bin, "coopnav"), "run"] + source + ["--algorithms", algorithm, "--out", out, "--no-plots"]
+    if not landmarks and not args.scenario:
         cmd.append("--no-landmarks")
     if window:
         cmd += ["--window", window]
@@ -183,6 +187,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--bin", default="build/bin")
     ap.add_argument("--dataset", default="../shared/data/mrclam/MRCLAM_Dataset6")
+    ap.add_argument("--scenario", help="a scenario YAML instead of --dataset (implies --no-alone)")
     ap.add_argument("--algorithms", default=",".join(ALL))
     ap.add_argument("--landmarks", choices=["both", "with", "without"], default="both")
     ap.add_argument("--window", help="START,DURATION (s) of the dataset (default: all of it)")
@@ -196,13 +201,17 @@ def main():
     ap.add_argument("--warm", type=int, default=5000,
                     help="steps the alone run replays before the last tenth's data, unmeasured (> the history depth)")
     args = ap.parse_args()
-    if not os.path.isdir(args.dataset):
+    if args.scenario:
+        if not os.path.isfile(args.scenario):
+            raise SystemExit("no scenario file " + args.scenario)
+        args.no_alone, args.landmarks = True, "with"
+    elif not os.path.isdir(args.dataset):
         raise SystemExit("no dataset at " + args.dataset)
     out = args.out or tempfile.mkdtemp(prefix="step_rate_")
     os.makedirs(out, exist_ok=True)
     modes = {"both": [False, True], "with": [True], "without": [False]}[args.landmarks]
     rows = []
-    start = float(args.window.split(",")[0]) if args.window else dataset_start(args.dataset)
+    start = float(args.window.split(",")[0]) if args.window else None if args.scenario else dataset_start(args.dataset)
     print("| algorithm | landmarks | steps | first tenth (steps/s) | last tenth (steps/s) | last/first "
           "| last tenth's data alone (steps/s) | last/alone | wall (s) | CPU ms/step first -> last tenth "
           "| loopback packets/step first -> last tenth (alone) |")
