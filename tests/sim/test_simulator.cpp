@@ -375,3 +375,30 @@ robots:
   EXPECT_FALSE(bit_equal(sim::Simulator(sc).truth(1, 500), s.truth(1, 500)));
   EXPECT_TRUE(bit_equal(sim::Simulator(io::parse_scenario(yaml, "walk.yaml")).truth(1, 500), s.truth(1, 500)));
 }
+
+// stationary_5robots.yaml is the step-rate benchmark's control (BENCHMARKS.md "Step rate"): its readings must come
+// at the same rate in every tenth of the run, at dataset 6's densities (0.098 robot-to-robot and 0.35 landmark
+// readings per step). Expected: 0.1 per step (20 ordered pairs x 0.005) and 5/14 per step (one landmark per robot
+// every 14 steps); a tenth holds 4500 steps, so a Poisson count of 450 has sd 21 and the 15 % band is > 3 sd.
+TEST(Simulator, StationaryScenarioReadsAtTheSameRateInEveryTenth) {
+  const sim::Simulator sim(io::load_scenario(config("stationary_5robots.yaml")));
+  const auto steps = sim.generate();
+  ASSERT_EQ(steps.size(), 45000u);
+  std::vector<int> robot_readings(10, 0), landmark_readings(10, 0);
+  for (const auto& s : steps) {
+    const std::size_t tenth = std::min<std::size_t>(9, static_cast<std::size_t>((s.step - 1) * 10 / 45000));
+    for (const auto& z : s.measurements) {
+      if (z.kind == MeasurementKind::KnownLandmark) {
+        ++landmark_readings[tenth];
+      } else {
+        ASSERT_EQ(z.kind, MeasurementKind::RangeBearing);
+        ++robot_readings[tenth];
+      }
+    }
+  }
+  for (std::size_t i = 0; i < 10; ++i) {
+    SCOPED_TRACE("tenth " + std::to_string(i));
+    EXPECT_NEAR(robot_readings[i], 0.1 * 4500, 0.15 * 0.1 * 4500);
+    EXPECT_NEAR(landmark_readings[i], 4500.0 * 5 / 14, 0.02 * 4500.0 * 5 / 14);  // deterministic schedule
+  }
+}
