@@ -5,8 +5,12 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <random>
+#include <regex>
 #include <string>
+#include <vector>
 
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
@@ -25,6 +29,19 @@ inline void no_intraprocess() {
 }
 
 inline std::string profiles_file() { return std::string(COOPNAV_SOURCE_DIR) + "/configs/qos/profiles.xml"; }
+
+/// The participant profiles the shipped file defines, in file order (so a new profile is covered by the tests that
+/// go over all of them).
+inline std::vector<std::string> shipped_profiles() {
+  std::ifstream f(profiles_file());
+  const std::string xml((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  static const std::regex participant(R"re(<participant profile_name="([^"]+)")re");
+  std::vector<std::string> names;
+  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), participant); it != std::sregex_iterator(); ++it) {
+    names.push_back((*it)[1]);
+  }
+  return names;
+}
 
 /// A team (DDS partition) of its own for this test process, on top of the domain: two suites whose private domains
 /// coincide (two clones at once) still exchange no sample, and count none of each other's participants.

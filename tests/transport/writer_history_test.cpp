@@ -171,7 +171,8 @@ TEST(WriterHistory, AFullHistoryDoesNotPutAHeartbeatInEveryDataMessage) {
 // (mallinfo2) while 1000 two-measurement sets go into the history, for every shipped profile.
 TEST(WriterHistory, HoldsEachSampleAtItsOwnSize) {
   constexpr int kSamples = 1000;
-  const std::string profiles[] = {"default", "shm", "udp_loopback", "best_effort", "best_effort_udp", "namespace"};
+  const auto profiles = test::shipped_profiles();
+  ASSERT_GE(profiles.size(), 6u) << "read the participant profiles of " << test::profiles_file();
   int offset = 44;
   for (const auto& profile : profiles) {
     SCOPED_TRACE("profile " + profile);

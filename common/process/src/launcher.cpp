@@ -63,16 +63,17 @@ bool LaunchResult::ok() const {
 }
 
 long StateLines::operator()(const std::filesystem::path& state_csv) {
+  const int fd = ::open(state_csv.c_str(), O_RDONLY | O_CLOEXEC);
   struct stat st {};
-  if (::stat(state_csv.c_str(), &st) != 0) {
+  if (fd < 0 || ::fstat(fd, &st) != 0) {  // the size and inode of the file that is read, not of a path re-resolved
+    if (fd >= 0) ::close(fd);
     seen_.erase(state_csv);
     return -1;
   }
   Seen& s = seen_[state_csv];
-  const auto size = static_cast<std::uintmax_t>(st.st_size);
-  if (s.inode != static_cast<std::uintmax_t>(st.st_ino) || size < s.offset) s = Seen{st.st_ino, 0, 0};
-  const int fd = ::open(state_csv.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return -1;
+  if (s.inode != static_cast<std::uintmax_t>(st.st_ino) || static_cast<std::uintmax_t>(st.st_size) < s.offset) {
+    s = Seen{static_cast<std::uintmax_t>(st.st_ino), 0, 0};
+  }
   char buf[1 << 16];
   for (;;) {
     const ssize_t n = ::pread(fd, buf, sizeof buf, static_cast<off_t>(s.offset));
