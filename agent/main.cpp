@@ -1,6 +1,7 @@
-// coopnav-agent: one robot. Its own sensor stream (the simulator run from the scenario and seed, or a
-// dataset reader, keeping only this robot's sensors), one protocol node (common/protocol), the DDS Bus, and its result files.
-// Everything the estimator does happens in the node; this file only wires sensors, bus and files.
+// coopnav-agent: one robot. Its own sensor stream (the simulator run from the scenario and seed, planar or
+// visual-inertial, or a dataset reader, keeping only this robot's sensors), one protocol node (common/protocol),
+// the DDS Bus, and its result files (result_files.hpp). Everything the estimator does happens in the node; this
+// file only wires sensors, bus and files, the same for every algorithm.
 #include <csignal>
 #include <spdlog/spdlog.h>
 
@@ -9,12 +10,11 @@
 #include <thread>
 
 #include "coopnav/io/results.hpp"
-#include "coopnav/io/vio_scenario.hpp"
 #include "coopnav/process/latency_log.hpp"
 #include "coopnav/process/process.hpp"
 #include "coopnav/process/team_source.hpp"
 #include "coopnav/protocol/team_runner.hpp"
-#include "vio_agent.hpp"
+#include "result_files.hpp"
 
 using namespace coopnav;
 using Clock = std::chrono::steady_clock;
@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   process::DdsCliOptions dds;
   process::add_source_options(app, source_options);
   app.add_option("--id", id, "this robot's id")->required();
-  app.add_option("--algorithm", algorithm_name, "dead_reckoning, centralized, imdcl, imdcl_row (alias imdcl_alt), ci (default: the scenario's, else imdcl)");
+  app.add_option("--algorithm", algorithm_name, "planar: dead_reckoning, centralized, imdcl, imdcl_row (alias imdcl_alt), ci (default: the scenario's, else imdcl); visual-inertial: msckf");
   app.add_option("--out", out_dir, "run directory (this agent writes RUN/agent_<id>/)");
   app.add_option("--pace", pace, "0: lockstep as fast as the team allows; f > 0: real time x f");
   app.add_option("--stall-timeout", stall_timeout, "give up when a step makes no progress for this many seconds");
@@ -73,17 +73,6 @@ int main(int argc, char** argv) {
   process::setup_logging(log_level, files_dir / "agent.log", resume);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  try {
-    if (!source_options.scenario.empty() && io::is_vio_scenario(source_options.scenario)) {
-      if (!algorithm_name.empty() && algorithm_name != "msckf")
-        throw std::invalid_argument("a VIO scenario runs --algorithm msckf, got '" + algorithm_name + "'");
-      return agent::run_vio_agent(agent::VioAgentOptions{source_options.scenario, source_options.run, id, out_dir, pace},
-                                  g_stop);
-    }
-  } catch (const std::exception& e) {
-    spdlog::error("agent {}: {}", id, e.what());
-    return 1;
-  }
   const auto wall_start = Clock::now();
   try {
     // This robot's own sensors only (bit-identical to its part of the full stream).
@@ -95,12 +84,19 @@ int main(int argc, char** argv) {
     const auto ids = source.robot_ids();
     auto team = input.team;
     team.incarnation = process::next_incarnation(files_dir);  // (incarnation << 32) | counter in every seq
-    estimation::RobotInit self;
+    if (algorithm.sensors() != (input.visual_inertial() ? protocol::Sensors::VisualInertial : protocol::Sensors::Planar))
+      throw std::invalid_argument("--algorithm " + algorithm.name() + " does not run on " + source.name + " (" +
+                                  (input.visual_inertial() ? "visual-inertial: msckf" : "planar") + ")");
+    std::optional<estimation::RobotInit> found;
     for (const auto& r : input.robots) {
-      if (r.id == id) self = r;
+      if (r.id == id) found = r;
     }
-    if (!self.motion) throw std::runtime_error("robot " + std::to_string(id) + " is not in the scenario");
-    const int n = self.motion->state_dim();
+    if (!found) throw std::runtime_error("robot " + std::to_string(id) + " is not in the scenario");
+    estimation::RobotInit self = *found;
+    const int n = static_cast<int>(self.x0.size());
+    if (resume && input.visual_inertial())
+      throw std::invalid_argument("--resume: not available for a visual-inertial run (state.csv holds only the IMU "
+                                  "block, not the MSCKF's clones)");
     std::optional<io::ResumePoint> resumed;
     if (resume) {
       resumed = io::prepare_resume(out_dir, id, n);
@@ -109,19 +105,18 @@ int main(int argc, char** argv) {
       spdlog::warn("agent {}: restarted (incarnation {}): resuming from step {} of state.csv", id, team.incarnation,
                    resumed->step);
     }
-    const auto& steps = input.steps;
-    const auto truth_it = input.truth.find(id);
-    const bool has_truth = truth_it != input.truth.end() && !truth_it->second.empty();
+    const std::size_t num_steps = input.num_steps();
 
     transport::DdsBus bus(process::dds_config(dds, id, process::agent_participant_name(id)));
     if (repair_after < 0) repair_after = bus.reliable() ? 1.0 : 0.2;
     transport::MessageValidator validator(input.description);
     validator.set_current_step(0);  // from the start, a message far from our step is refused
+    const data::VioRobot* vio = input.visual_inertial() ? &input.vio_robots.at(id) : nullptr;
     auto node = protocol::make_agent_node(algorithm, team, self, resumed ? resumed->step : 0,
-                                          resumed ? resumed->t : 0.0, bus, validator);
+                                          resumed ? resumed->t : 0.0, bus, validator, vio);
     std::optional<process::SlotLatencyLog> latency;
     if (!latency_log.empty()) {
-      latency.emplace(latency_log, id, 8 * steps.size() + 64);
+      latency.emplace(latency_log, id, 8 * num_steps + 64);
       latency->attach(*node);
     }
 
@@ -151,7 +146,7 @@ int main(int argc, char** argv) {
       }
       return true;
     };
-    const bool alone = algorithm == protocol::algorithm("dead_reckoning");  // needs no one, and no one needs it
+    const bool alone = algorithm.standalone();  // needs no one, and no one needs it
     const auto barrier_start = Clock::now();
     while (!alone && !resumed && !matched() && Clock::now() - barrier_start < std::chrono::duration<double>(startup_timeout) && !g_stop) {
       bus.poll(std::chrono::milliseconds(10));
@@ -163,16 +158,11 @@ int main(int argc, char** argv) {
     spdlog::debug("agent {}: team matched after {:.3f} s", id,
                   std::chrono::duration<double>(Clock::now() - barrier_start).count());
 
-    io::AgentFiles files(out_dir, id, n, has_truth, resumed.has_value());
-    auto record = [&](const protocol::StepEstimate& e) {
-      files.estimate.write_pose2(e.t, e.x.head<3>());
-      files.state.write(e.t, e.step, e.x, e.P);
-      if (has_truth) files.truth->write_pose2(e.t, truth_it->second.at(static_cast<std::size_t>(e.step)).head<3>());
-    };
-    if (!resumed) record(node->estimate());
+    const auto files = agent::make_result_files(source, out_dir, id, resumed.has_value());
+    if (!resumed) files->start(*node);
     if (resumed) node->rejoin();
     spdlog::info("agent {}: {} on {}, {} steps, profile {}", id, protocol::to_string(algorithm), source.name,
-                 steps.size(), dds.qos.empty() ? "default" : dds.qos);
+                 num_steps, dds.qos.empty() ? "default" : dds.qos);
 
     auto last_idle = Clock::now();
     auto check_peers = [&] {
@@ -190,20 +180,21 @@ int main(int argc, char** argv) {
 
     long completed = 0;
     auto last_status = Clock::now();
-    for (const auto& step : steps) {
+    const double t_start = input.start_time();
+    for (std::size_t k = 0; k < num_steps; ++k) {
+      const long step = input.step_number(k);
       if (g_stop) throw std::runtime_error("interrupted");
-      if (resumed && step.step <= resumed->step) continue;
-      if (!input.in_team(id, step.step)) {
-        spdlog::info("agent {}: leaves the team at step {}", id, step.step);
+      if (resumed && step <= resumed->step) continue;
+      if (!input.in_team(id, step)) {
+        spdlog::info("agent {}: leaves the team at step {}", id, step);
         break;
       }
       if (pace > 0) {
         const auto due = wall_start + std::chrono::duration_cast<Clock::duration>(
-                                          std::chrono::duration<double>(step.t / pace));
+                                          std::chrono::duration<double>((input.step_time(k) - t_start) / pace));
         while (Clock::now() < due && !g_stop) bus.poll(std::chrono::milliseconds(1));
       }
-      if (step.odometry.empty()) throw std::runtime_error("no odometry at step " + std::to_string(step.step));
-      node->start_step(step.odometry.front(), step.measurements);
+      node->start_frame(input.frame(id, k));  // this robot's own sensors: a planar step or a visual-inertial frame
       // Progress is the node's (what it waits for changed), not the arrival of samples: in a stuck team the
       // peers' repair requests keep arriving, and counting them hid the stall from both timers.
       auto progress = Clock::now();
@@ -235,16 +226,17 @@ int main(int argc, char** argv) {
           throw std::runtime_error("no progress for " + std::to_string(stall_timeout) + " s: " + node->status());
         }
       }
-      record(node->estimate());
-      completed = step.step;
+      files->record(*node);
+      completed = step;
       if (Clock::now() - last_status > std::chrono::seconds(5)) {
-        spdlog::info("agent {}: step {} of {}", id, step.step, steps.size());
+        spdlog::info("agent {}: step {} of {}", id, step, num_steps);
         last_status = Clock::now();
       }
     }
     // Say we are done, then stay until every peer is done too, so our last messages reach them.
     const long end_step = completed + 1;
-    node->leave(end_step, steps.empty() ? 0.0 : steps.back().t);
+    node->leave(end_step, num_steps == 0 ? 0.0 : input.step_time(num_steps - 1));
+    files->finish();
     const auto finish_start = Clock::now();
     while (!alone && Clock::now() - finish_start < std::chrono::duration<double>(finish_timeout) && !g_stop) {
       bus.poll(std::chrono::milliseconds(10));

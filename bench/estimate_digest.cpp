@@ -34,8 +34,7 @@ int vio_digest(const std::string& path, int runs) {
   std::size_t frames = 0;
   for (int run = 0; run < runs; ++run) {
     const auto team = vio_sim::make_team(scenario, static_cast<std::uint64_t>(run));
-    for (std::size_t i = 0; i < team.sims.size(); ++i) {
-      const auto r = vio_sim::run_vio(team.sims[i], team.options, team.members[i].initial);
+    for (const auto& r : vio_sim::run_team(team)) {
       for (const auto& q : r.records) {
         const double v[] = {q.t, q.nees_ori, q.nees_pos, q.p_est.x(), q.p_est.y(), q.p_est.z(),
                             q.q_est.w(), q.q_est.x(), q.q_est.y(), q.q_est.z()};

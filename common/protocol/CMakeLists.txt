@@ -15,9 +15,10 @@ add_library(coopnav_protocol STATIC
   src/imdcl_node.cpp
   src/imdcl_row_node.cpp
   src/ci_node.cpp
+  src/msckf_node.cpp
   src/fusion_center_node.cpp
   src/team_runner.cpp)
 target_include_directories(coopnav_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(coopnav_protocol PUBLIC coopnav_data coopnav_convert coopnav_estimation coopnav_transport coopnav_sim coopnav_models
+target_link_libraries(coopnav_protocol PUBLIC coopnav_data coopnav_convert coopnav_estimation coopnav_vio coopnav_transport coopnav_sim coopnav_models
   PRIVATE spdlog::spdlog)
 target_compile_options(coopnav_protocol PRIVATE ${COOPNAV_WARNINGS})

@@ -8,6 +8,6 @@ add_library(coopnav_vio_sim
   src/team.cpp
   src/evaluation.cpp)
 target_include_directories(coopnav_vio_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(coopnav_vio_sim PUBLIC coopnav_vio coopnav_io coopnav_eval coopnav_models Eigen3::Eigen)
+target_link_libraries(coopnav_vio_sim PUBLIC coopnav_vio coopnav_data coopnav_protocol coopnav_io coopnav_eval coopnav_models Eigen3::Eigen)
 target_compile_options(coopnav_vio_sim PRIVATE ${COOPNAV_WARNINGS})
 set_target_properties(coopnav_vio_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)

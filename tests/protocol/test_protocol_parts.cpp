@@ -157,6 +157,17 @@ TEST(AlgorithmRegistry, NamesAliasesAndPropertiesComeFromTheRegistrationLines) {
     for (const auto& alias : a.spec().aliases) EXPECT_EQ(algorithm_from_string(alias), a);
   }
   EXPECT_EQ(names, (std::set<std::string>{"dead_reckoning", "centralized", "imdcl", "imdcl_row", "naive", "ci"}));
+  // The visual-inertial algorithms are listed apart (they take other sensor frames).
+  std::set<std::string> vio_names;
+  for (const auto& a : all_algorithms(Sensors::VisualInertial)) {
+    EXPECT_TRUE(vio_names.insert(a.name()).second);
+    EXPECT_EQ(a.sensors(), Sensors::VisualInertial);
+    EXPECT_FALSE(names.count(a.name())) << a.name() << " listed as both planar and visual-inertial";
+  }
+  EXPECT_EQ(vio_names, (std::set<std::string>{"msckf"}));
+  EXPECT_TRUE(algorithm("msckf").standalone());
+  EXPECT_TRUE(algorithm("dead_reckoning").standalone());
+  EXPECT_FALSE(algorithm("imdcl").standalone());
   EXPECT_TRUE(algorithm("centralized").needs_fusion_center());
   EXPECT_FALSE(algorithm("imdcl").needs_fusion_center());
   EXPECT_FALSE(algorithm("naive").distributed());

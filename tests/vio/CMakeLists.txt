@@ -12,3 +12,5 @@ coopnav_add_gtest(NAME test_vio_team SOURCES test_vio_team.cpp LIBS coopnav_vio_
 coopnav_add_gtest(NAME test_vio_observability SOURCES test_vio_observability.cpp
   LIBS coopnav_vio_sim coopnav_eval TIMEOUT 120)
 coopnav_add_gtest(NAME test_vio_hover SOURCES test_vio_hover.cpp LIBS coopnav_vio_sim coopnav_eval TIMEOUT 120)
+coopnav_add_gtest(NAME test_vio_runner SOURCES test_vio_runner.cpp LIBS coopnav_vio_sim coopnav_protocol coopnav_sim coopnav_io
+  TIMEOUT 120)

@@ -1,8 +1,9 @@
 // VIO scenarios (`type: vio`, io/vio_scenario.hpp) through the ordinary front end:
 //   `coopnav mc S --runs M`: Monte Carlo in this process (threads over runs, reduced in run order, so the numbers do
-//       not depend on --jobs); every robot runs its own MSCKF, no cooperation: the paper's "OpenVINS" baseline.
-//   `coopnav run S`: one coopnav-agent process per robot (agent/vio_agent.cpp), each building the same world and
-//       running its own robot's MSCKF; their vio.csv files are evaluated here with the same code.
+//       not depend on --jobs): the team runner on the in-process Bus, one "msckf" node per robot (no cooperation:
+//       the paper's "OpenVINS" baseline).
+//   `coopnav run S`: one coopnav-agent process per robot, the same node on the DDS Bus, each agent building the
+//       same world and keeping its own robot's frames; their vio.csv files are evaluated here with the same code.
 // Outputs in DIR: summary.json, timeseries_msckf.csv, plots (tools/plot/plot_vio.py) and a table on stdout.
 #include <spdlog/spdlog.h>
 
@@ -59,11 +60,12 @@ RunOutcome run_once(const io::VioScenario& s, std::uint64_t run, const fs::path&
   auto t0 = Clock::now();
   const vio_sim::VioTeam team = vio_sim::make_team(s, run);
   const double sim_s = std::chrono::duration<double>(Clock::now() - t0).count() / static_cast<double>(team.sims.size());
+  t0 = Clock::now();
+  auto results = vio_sim::run_team(team);  // the team runner, one msckf node per robot
+  const double run_s = std::chrono::duration<double>(Clock::now() - t0).count() / static_cast<double>(team.sims.size());
   RunOutcome out;
   for (std::size_t i = 0; i < team.sims.size(); ++i) {
-    t0 = Clock::now();
-    RobotOutcome o{vio_sim::run_vio(team.sims[i], team.options, team.members[i].initial), 0.0};
-    o.seconds = sim_s + std::chrono::duration<double>(Clock::now() - t0).count();
+    RobotOutcome o{std::move(results[i]), sim_s + run_s};
     if (!save_dir.empty()) write_robot_files(save_dir, team.members[i].id, o.result);
     out.emplace(team.members[i].id, std::move(o));
   }

@@ -6,6 +6,7 @@
 #include "coopnav/datasets/mrclam_config.hpp"
 #include "coopnav/datasets/mrclam_run.hpp"
 #include "coopnav/io/scenario.hpp"
+#include "coopnav/io/vio_scenario.hpp"
 #include "coopnav/sim/simulator.hpp"
 
 namespace coopnav::process {
@@ -62,6 +63,20 @@ TeamSource load_team_source(const SourceOptions& o, std::optional<int> only_robo
   TeamSource src;
   if (!o.scenario.empty() == !o.dataset.empty()) {
     throw std::invalid_argument("give exactly one of --scenario FILE and --dataset DIR");
+  }
+  if (!o.scenario.empty() && io::is_vio_scenario(o.scenario)) {
+    const io::VioScenario s = io::load_vio_scenario(o.scenario);
+    if (only_robot && !s.robots.empty()) {
+      const auto ids = s.robot_ids();
+      if (std::find(ids.begin(), ids.end(), *only_robot) == ids.end())
+        throw std::invalid_argument("robot " + std::to_string(*only_robot) + " is not in scenario " + o.scenario);
+    }
+    auto world = std::make_shared<vio_sim::VioTeam>(vio_sim::make_team(s, o.run));
+    src.name = s.name;
+    src.default_algorithm = "msckf";
+    src.input = vio_sim::run_input(*world, only_robot);
+    src.vio_world = std::move(world);
+    return src;
   }
   if (!o.scenario.empty()) {
     const sim::Simulator sim(io::load_scenario(o.scenario));

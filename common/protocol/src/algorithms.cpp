@@ -9,7 +9,7 @@ namespace coopnav::protocol {
 const std::vector<AlgorithmSpec>& algorithm_registry() {
   static const std::vector<AlgorithmSpec> registry = {
       {"dead_reckoning", {}, "each robot alone, odometry only (16a)/(16b); no traffic", false,
-       &make_dead_reckoning_node, nullptr},
+       &make_dead_reckoning_node, nullptr, Sensors::Planar, true},
       {"centralized", {}, "Kia et al. Algorithm 1 in a fusion center (17)-(19)", true, &make_centralized_client_node,
        nullptr},
       {"imdcl", {}, "interim-master decentralized EKF, Kia et al. Algorithm 2: O(N^2) storage, O(1) messages", false,
@@ -21,13 +21,17 @@ const std::vector<AlgorithmSpec>& algorithm_registry() {
       {"naive", {}, "EKF that ignores the cross-covariances (one object, in process only)", false, nullptr,
        &run_naive_in_process},
       {"ci", {}, "covariance-intersection DCL (Carrillo-Arce et al. 2013)", false, &make_ci_node, nullptr},
+      {"msckf", {}, "each robot its own MSCKF VIO, no messages (Zhu et al.'s OpenVINS baseline)", false,
+       &make_msckf_node, nullptr, Sensors::VisualInertial, true},
   };
   return registry;
 }
 
-std::vector<Algorithm> all_algorithms() {
+std::vector<Algorithm> all_algorithms(Sensors sensors) {
   std::vector<Algorithm> out;
-  for (const auto& spec : algorithm_registry()) out.emplace_back(spec);
+  for (const auto& spec : algorithm_registry()) {
+    if (spec.sensors == sensors) out.emplace_back(spec);
+  }
   return out;
 }
 
@@ -47,11 +51,15 @@ Algorithm algorithm_from_string(const std::string& name) {
 
 std::unique_ptr<AgentNode> make_agent_node(Algorithm algorithm, const TeamConfig& team, estimation::RobotInit self,
                                            long step0, double t0, transport::Bus& bus,
-                                           transport::MessageValidator& validator) {
+                                           transport::MessageValidator& validator, const data::VioRobot* vio) {
   if (!algorithm.distributed()) {
     throw std::invalid_argument("no distributed node for algorithm " + algorithm.name());
   }
-  return algorithm.spec().make_node(NodeSetup{team, std::move(self), step0, t0, bus, validator});
+  if (algorithm.sensors() == Sensors::VisualInertial && !vio) {
+    throw std::invalid_argument(algorithm.name() + " is a visual-inertial algorithm: robot " + std::to_string(self.id) +
+                                " has no visual-inertial start (a planar scenario?)");
+  }
+  return algorithm.spec().make_node(NodeSetup{team, std::move(self), step0, t0, bus, validator, vio});
 }
 
 }  // namespace coopnav::protocol

@@ -33,8 +33,12 @@ public:
     out_.prepare<msg::Heartbeat>();
   }
   int id() const override { return id_; }
-  void start_step(const OdometrySample& odometry, std::vector<MeasurementSample> measurements) override {
-    if (!have_) throw std::logic_error("start_step before the previous step is done");
+  void start_frame(SensorFrame frame) override {
+    PlanarStep& p = planar(frame);
+    start_planar(p.odometry, std::move(p.measurements));
+  }
+  void start_planar(const OdometrySample& odometry, std::vector<MeasurementSample> measurements) {
+    if (!have_) throw std::logic_error("a step started before the previous step is done");
     if (fallback_) {  // the center is gone: dead reckoning from its last estimate (16a), (16b)
       fallback_->propagate(odometry);
       step_ = odometry.step;

@@ -6,16 +6,14 @@ namespace coopnav::protocol {
 
 namespace {
 
-using models::MeasurementSample;
-using models::OdometrySample;
 
 class DeadReckoningNode final : public AgentNode {
 public:
   DeadReckoningNode(estimation::RobotInit self, long step0, double t0)
       : id_(self.id), dr_(std::move(self), step0, t0) {}
   int id() const override { return id_; }
-  void start_step(const OdometrySample& odometry, std::vector<MeasurementSample>) override {
-    dr_.propagate(odometry);  // (16a), (16b); measurements unused
+  void start_frame(SensorFrame frame) override {
+    dr_.propagate(planar(frame).odometry);  // (16a), (16b); measurements unused
   }
   void leave(long, double) override {}
   bool step_done() const override { return true; }

@@ -98,9 +98,13 @@ public:
 
   int id() const override { return id_; }
 
-  void start_step(const OdometrySample& odometry, std::vector<MeasurementSample> measurements) override {
-    if (!joining_ && !step_done()) throw std::logic_error("start_step before the previous step is done");
-    if (left_) throw std::logic_error("start_step after leave");
+  void start_frame(SensorFrame frame) override {
+    PlanarStep& p = planar(frame);
+    start_planar(p.odometry, std::move(p.measurements));
+  }
+  void start_planar(const OdometrySample& odometry, std::vector<MeasurementSample> measurements) {
+    if (!joining_ && !step_done()) throw std::logic_error("a step started before the previous step is done");
+    if (left_) throw std::logic_error("a step started after leave");
     if (joining_ && !gave_up_ && admitted_from_ && odometry.step >= *admitted_from_) {
       if (snapshot_ && odometry.step == *admitted_from_) {
         finish_join();

@@ -122,7 +122,13 @@ TeamRunResult run_team_in_process(const sim::Simulator& sim, Algorithm algorithm
   return run_team_in_process(input, algorithm);
 }
 
-TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, const InProcessFaults& faults) {
+TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, const InProcessFaults& faults,
+                                  const StepObserver& observe) {
+  if ((algorithm.sensors() == Sensors::VisualInertial) != input.visual_inertial()) {
+    throw std::invalid_argument(algorithm.name() + " takes " +
+                                (input.visual_inertial() ? "planar steps" : "visual-inertial frames") +
+                                "; this run's input has the other kind");
+  }
   if (!algorithm.distributed()) return algorithm.spec().run_joint(input);
 
   TeamRunResult result;
@@ -169,8 +175,9 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, co
     Member m;
     m.bus = network.join(init.id);
     m.validator = std::make_unique<transport::MessageValidator>(desc);
-    m.node = make_agent_node(algorithm, team, init, 0, 0.0, *m.bus, *m.validator);
-    result.robots[init.id] = {init.id, {{0, 0.0, init.x0, init.P0}}};
+    const data::VioRobot* vio = input.visual_inertial() ? &input.vio_robots.at(init.id) : nullptr;
+    m.node = make_agent_node(algorithm, team, init, 0, 0.0, *m.bus, *m.validator, vio);
+    result.robots[init.id] = {init.id, {input.visual_inertial() ? m.node->estimate() : StepEstimate{0, 0.0, init.x0, init.P0}}};
     members.emplace(init.id, std::move(m));
   }
   std::unique_ptr<transport::InProcessBus> center_bus;
@@ -195,12 +202,13 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, co
   };
 
   std::vector<Member> killed;
-  for (const auto& step : input.steps) {
-    current_step = step.step;
+  for (std::size_t k = 0; k < input.num_steps(); ++k) {
+    const long step = input.step_number(k);
+    current_step = step;
     // Robots that leave the team for good at this step say so and go.
     for (auto it = members.begin(); it != members.end();) {
-      if (!input.in_team(it->first, step.step)) {
-        it->second.node->leave(step.step, step.t);
+      if (!input.in_team(it->first, step)) {
+        it->second.node->leave(step, input.step_time(k));
         retire(it->first, it->second);
         departed.push_back(std::move(it->second));  // still answers repair requests, as a process that stays
         it = members.erase(it);
@@ -208,23 +216,12 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, co
         ++it;
       }
     }
-    for (auto& [id, m] : members) {
-      const models::OdometrySample* u = nullptr;
-      for (const auto& o : step.odometry) {
-        if (o.robot == id) u = &o;
-      }
-      if (!u) throw std::runtime_error("no odometry for robot " + std::to_string(id) + " at step " + std::to_string(step.step));
-      std::vector<models::MeasurementSample> own;
-      for (const auto& z : step.measurements) {
-        if (z.observer == id) own.push_back(z);
-      }
-      m.node->start_step(*u, std::move(own));
-    }
-    for (auto [it, end] = faults.false_losses.equal_range(step.step); it != end; ++it) {
+    for (auto& [id, m] : members) m.node->start_frame(input.frame(id, k));  // its own sensors only
+    for (auto [it, end] = faults.false_losses.equal_range(step); it != end; ++it) {
       members.at(it->second.first).node->peer_lost(it->second.second);
     }
     network.run_until_idle();
-    if (death && step.step == death->step && members.count(death->robot)) {
+    if (death && step == death->step && members.count(death->robot)) {
       dead = true;  // nothing it sends from now on gets out; its bus stays joined (a dead participant's proxy)
       retire(death->robot, members.at(death->robot));
       killed.push_back(std::move(members.at(death->robot)));
@@ -254,7 +251,7 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, co
     if (faults.after_delivery) {
       std::map<int, AgentNode*> nodes;
       for (auto& [id, m] : members) nodes[id] = m.node.get();
-      faults.after_delivery(step.step, network, nodes);
+      faults.after_delivery(step, network, nodes);
       network.run_until_idle();
     }
     for (auto& [id, m] : members) {
@@ -263,9 +260,10 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, co
         std::string why;
         for (auto& [_, n] : members) why += "\n  " + n.node->status();
         if (center) why += "\n  " + center->status();
-        throw std::runtime_error("step " + std::to_string(step.step) + " did not complete:" + why);
+        throw std::runtime_error("step " + std::to_string(step) + " did not complete:" + why);
       }
       result.robots[id].estimates.push_back(m.node->estimate());
+      if (observe) observe(id, *m.node);
     }
   }
   for (auto& [id, m] : members) retire(id, m);

@@ -2,6 +2,9 @@
 
 #include <cmath>
 
+#include "coopnav/protocol/msckf_node.hpp"
+#include "coopnav/protocol/team_runner.hpp"
+
 namespace coopnav::vio_sim {
 
 using namespace coopnav::vio;
@@ -19,75 +22,101 @@ void calibration_error(const State& s, const CameraCalib& truth, CalibVector& er
   if (s.intrinsics_index(0) >= 0) sigma.segment<8>(7) = d.segment<8>(s.intrinsics_index(0));
 }
 
-RunResult run_vio(const VioSimulator& sim, const VioOptions& options, const State& initial,
-                  const FrameCallback& on_frame) {
-  VioEstimator est(options, initial);
-  RunResult res{{}, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, initial};
-  const auto& imu = sim.imu();
-  std::size_t next_imu = 0;
-  int frames = 0;
+RunRecord FrameEvaluator::record(int frame, const State& s, const FrameResult& fr) const {
   const auto to_hamilton = [](const JplQuat& q_I_G) {
     return Eigen::Quaterniond(jpl_to_rot(q_I_G).transpose());  // R_G_I
   };
-  for (std::size_t fi = 0; fi < sim.frames().size(); ++fi) {
-    const auto& frame = sim.frames()[fi];
-    const double t_need = frame.t_cam + est.state().cams[frame.cam].t_offset;
-    if (t_need <= initial.time) continue;
-    while (next_imu < imu.size() && imu[next_imu].t <= t_need + 0.02) est.feed_imu(imu[next_imu++]);
-    const FrameResult fr = est.feed_frame(frame);
-    const State& s = est.state();
-    ++frames;
-    res.ms_propagation += fr.t_propagation_ms;
-    res.ms_update += fr.t_update_ms;
-    res.ms_marginalization += fr.t_marginalization_ms;
-    res.features_used += fr.msckf.features_used;
-    res.features_rejected_chi2 += fr.msckf.rejected_chi2;
-    res.zupt_frames += fr.zupt ? 1 : 0;
-    const TruthState tr = sim.truth(s.time);
-    const Eigen::Vector3d e_th = orientation_error(tr.imu, s.imu);
-    const Eigen::Vector3d e_p = tr.imu.p_G_I - s.imu.p_G_I;
-    RunRecord r;
-    r.frame = static_cast<int>(fi);
-    r.t = s.time;
-    r.ms_propagation = fr.t_propagation_ms;
-    r.ms_update = fr.t_update_ms;
-    r.ms_marginalization = fr.t_marginalization_ms;
-    r.p_est = s.imu.p_G_I;
-    r.p_true = tr.imu.p_G_I;
-    r.q_est = to_hamilton(s.imu.q_I_G);
-    r.q_true = to_hamilton(tr.imu.q_I_G);
-    calibration_error(s, sim.config().camera, r.calib_err, r.calib_sigma);
-    r.ori_err_deg = e_th.norm() * 180.0 / M_PI;
-    r.pos_err_m = e_p.norm();
-    const Eigen::Matrix3d P_th = s.P.block<3, 3>(State::kTheta, State::kTheta);
-    const Eigen::Matrix3d P_p = s.P.block<3, 3>(State::kPos, State::kPos);
-    r.nees_ori = e_th.dot(P_th.ldlt().solve(e_th));
-    r.nees_pos = e_p.dot(P_p.ldlt().solve(e_p));
-    r.pos_sigma_m = std::sqrt(P_p.trace());
-    r.features_used = fr.msckf.features_used;
-    r.features_rejected = fr.msckf.rejected_chi2 + fr.msckf.rejected_triangulation;
-    r.zupt = fr.zupt;
-    if (on_frame) on_frame(r, s);
-    res.records.push_back(r);
-  }
+  const TruthState tr = sim_->truth(s.time);
+  const Eigen::Vector3d e_th = orientation_error(tr.imu, s.imu);
+  const Eigen::Vector3d e_p = tr.imu.p_G_I - s.imu.p_G_I;
+  RunRecord r;
+  r.frame = frame;
+  r.t = s.time;
+  r.ms_propagation = fr.t_propagation_ms;
+  r.ms_update = fr.t_update_ms;
+  r.ms_marginalization = fr.t_marginalization_ms;
+  r.p_est = s.imu.p_G_I;
+  r.p_true = tr.imu.p_G_I;
+  r.q_est = to_hamilton(s.imu.q_I_G);
+  r.q_true = to_hamilton(tr.imu.q_I_G);
+  calibration_error(s, sim_->config().camera, r.calib_err, r.calib_sigma);
+  r.ori_err_deg = e_th.norm() * 180.0 / M_PI;
+  r.pos_err_m = e_p.norm();
+  const Eigen::Matrix3d P_th = s.P.block<3, 3>(State::kTheta, State::kTheta);
+  const Eigen::Matrix3d P_p = s.P.block<3, 3>(State::kPos, State::kPos);
+  r.nees_ori = e_th.dot(P_th.ldlt().solve(e_th));
+  r.nees_pos = e_p.dot(P_p.ldlt().solve(e_p));
+  r.pos_sigma_m = std::sqrt(P_p.trace());
+  r.features_used = fr.msckf.features_used;
+  r.features_rejected = fr.msckf.rejected_chi2 + fr.msckf.rejected_triangulation;
+  r.features_rejected_chi2 = fr.msckf.rejected_chi2;
+  r.zupt = fr.zupt;
+  return r;
+}
+
+RunResult summarize(std::vector<RunRecord> records, const State& final_state) {
+  RunResult res{std::move(records), 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, final_state};
   double so = 0, sp = 0, no = 0, np = 0;
   for (const auto& r : res.records) {
     so += r.ori_err_deg * r.ori_err_deg;
     sp += r.pos_err_m * r.pos_err_m;
     no += r.nees_ori;
     np += r.nees_pos;
+    res.ms_propagation += r.ms_propagation;
+    res.ms_update += r.ms_update;
+    res.ms_marginalization += r.ms_marginalization;
+    res.zupt_frames += r.zupt ? 1 : 0;
+    res.features_used += r.features_used;
+    res.features_rejected_chi2 += r.features_rejected_chi2;
   }
   const double n = std::max<double>(1.0, static_cast<double>(res.records.size()));
   res.rmse_ori_deg = std::sqrt(so / n);
   res.rmse_pos_m = std::sqrt(sp / n);
   res.mean_nees_ori = no / n;
   res.mean_nees_pos = np / n;
-  const double nf = std::max(1, frames);
-  res.ms_propagation /= nf;
-  res.ms_update /= nf;
-  res.ms_marginalization /= nf;
-  res.final_state = est.state();
+  res.ms_propagation /= n;
+  res.ms_update /= n;
+  res.ms_marginalization /= n;
   return res;
+}
+
+std::vector<data::VisualInertialFrame> visual_inertial_frames(const VioSimulator& sim) {
+  std::vector<data::VisualInertialFrame> out;
+  const auto& imu = sim.imu();
+  std::size_t next = 0;
+  for (std::size_t k = 0; k < sim.frames().size(); ++k) {
+    data::VisualInertialFrame f;
+    f.image = sim.frames()[k];
+    const bool last = k + 1 == sim.frames().size();
+    while (next < imu.size() && (last || imu[next].t <= f.image.t_cam + kImuArrival)) f.imu.push_back(imu[next++]);
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+RunResult run_vio(const VioSimulator& sim, const VioOptions& options, const State& initial,
+                  const FrameCallback& on_frame) {
+  data::RunInput in;
+  const int id = sim.config().robot_id;
+  const auto e0 = protocol::imu_estimate(initial, 0);
+  in.robots.push_back({id, nullptr, e0.x, e0.P});
+  in.vio_robots.emplace(id, data::VioRobot{id, initial, options});
+  in.frames[id] = visual_inertial_frames(sim);
+  in.team.members.push_back({id, 15});
+  in.description.state_dims[static_cast<std::uint32_t>(id)] = 15;
+  const FrameEvaluator evaluate(sim);
+  std::vector<RunRecord> records;
+  State final_state = initial;
+  const long last_step = static_cast<long>(in.frames[id].size());
+  protocol::run_team_in_process(in, protocol::algorithm("msckf"), {}, [&](int, const protocol::AgentNode& node) {
+    const auto& msckf = dynamic_cast<const protocol::MsckfNode&>(node);
+    if (msckf.last_frame()) {
+      records.push_back(evaluate.record(static_cast<int>(msckf.step() - 1), msckf.state(), *msckf.last_frame()));
+      if (on_frame) on_frame(records.back(), msckf.state());
+    }
+    if (msckf.step() == last_step) final_state = msckf.state();
+  });
+  return summarize(std::move(records), final_state);
 }
 
 }  // namespace coopnav::vio_sim

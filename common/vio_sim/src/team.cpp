@@ -1,6 +1,10 @@
 #include "coopnav/vio_sim/team.hpp"
 
+#include <map>
+
 #include "coopnav/models/random.hpp"
+#include "coopnav/protocol/msckf_node.hpp"
+#include "coopnav/protocol/team_runner.hpp"
 
 namespace coopnav::vio_sim {
 
@@ -103,6 +107,49 @@ VioTeam make_team(const io::VioScenario& s, std::uint64_t run) {
         s.robots[i].id, make_initial_state(sim, sim.t_start(), cams, sig, configs[i].seed, s.perturbation_scale)});
   }
   return team;
+}
+
+data::RunInput run_input(const VioTeam& team, std::optional<int> only_robot) {
+  data::RunInput in;
+  std::size_t longest = 0;
+  for (const auto& sim : team.sims) longest = std::max(longest, sim.frames().size());
+  for (std::size_t i = 0; i < team.members.size(); ++i) {
+    const auto& m = team.members[i];
+    const auto e0 = protocol::imu_estimate(m.initial, 0);
+    in.robots.push_back({m.id, nullptr, e0.x, e0.P});
+    in.vio_robots.emplace(m.id, data::VioRobot{m.id, m.initial, team.options});
+    in.team.members.push_back({m.id, 15});
+    in.description.state_dims[static_cast<std::uint32_t>(m.id)] = 15;
+    const auto frames = team.sims[i].frames().size();
+    if (frames < longest) in.leave_step[m.id] = static_cast<long>(frames) + 1;
+    if (!only_robot || *only_robot == m.id) in.frames[m.id] = visual_inertial_frames(team.sims[i]);
+  }
+  if (only_robot && !in.vio_robots.count(*only_robot))
+    throw std::invalid_argument("robot " + std::to_string(*only_robot) + " is not in the team");
+  return in;
+}
+
+std::vector<RunResult> run_team(const VioTeam& team, const std::string& algorithm) {
+  const data::RunInput in = run_input(team);
+  std::map<int, std::size_t> index;
+  std::vector<FrameEvaluator> evaluators;
+  std::vector<std::vector<RunRecord>> records(team.members.size());
+  std::vector<vio::State> final_states;
+  for (std::size_t i = 0; i < team.members.size(); ++i) {
+    index[team.members[i].id] = i;
+    evaluators.emplace_back(team.sims[i]);
+    final_states.push_back(team.members[i].initial);
+  }
+  protocol::run_team_in_process(in, protocol::algorithm(algorithm), {}, [&](int id, const protocol::AgentNode& node) {
+    const std::size_t i = index.at(id);
+    const auto& msckf = dynamic_cast<const protocol::MsckfNode&>(node);
+    if (msckf.last_frame())
+      records[i].push_back(evaluators[i].record(static_cast<int>(msckf.step() - 1), msckf.state(), *msckf.last_frame()));
+    if (msckf.step() == static_cast<long>(team.sims[i].frames().size())) final_states[i] = msckf.state();
+  });
+  std::vector<RunResult> out;
+  for (std::size_t i = 0; i < team.members.size(); ++i) out.push_back(summarize(std::move(records[i]), final_states[i]));
+  return out;
 }
 
 }  // namespace coopnav::vio_sim

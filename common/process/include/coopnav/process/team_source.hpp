@@ -1,14 +1,16 @@
-// Where a process's sensor data comes from: a simulated scenario (--scenario, Monte Carlo run --run) or a
-// real dataset (--dataset DIR: UTIAS MRCLAM format, with --dataset-config for noise and replay options).
-// Agents keep only their own robot's odometry and measurements.
+// Where a process's sensor data comes from: a simulated scenario (--scenario, Monte Carlo run --run: planar, or
+// `type: vio` visual-inertial) or a real dataset (--dataset DIR: UTIAS MRCLAM format, with --dataset-config for
+// noise and replay options). Agents keep only their own robot's odometry and measurements, or frames.
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "coopnav/protocol/team_runner.hpp"
+#include "coopnav/vio_sim/team.hpp"
 
 namespace coopnav::process {
 
@@ -31,7 +33,9 @@ struct TeamSource {
   protocol::RunInput input;     ///< steps hold only `only_robot`'s sensors when it is given
   std::string name;             ///< scenario or dataset name
   std::string default_algorithm;
-  long num_steps() const { return static_cast<long>(input.steps.size()); }
+  /// A visual-inertial scenario's world (the simulators: the truth of every frame); null otherwise.
+  std::shared_ptr<const vio_sim::VioTeam> vio_world;
+  long num_steps() const { return static_cast<long>(input.num_steps()); }
   std::vector<int> robot_ids() const;
 };
 

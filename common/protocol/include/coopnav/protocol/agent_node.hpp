@@ -1,5 +1,5 @@
 // What every agent node is: a plain object driven by explicit events. It is given its own sensor data for a
-// step (start_step) and the samples the Bus delivers (through the validation layer); it publishes what its
+// step (start_frame: a planar step or a visual-inertial frame, data/sensor_frame.hpp) and the samples the Bus delivers (through the validation layer); it publishes what its
 // algorithm says, and tells when the step is done. The same nodes run on the in-process Bus (unit tests, Monte
 // Carlo) and on Fast DDS (agent processes), so the two can be compared number for number. The protocol of each
 // algorithm, message by message, with sequence diagrams: docs/protocol.md. The algorithms: algorithm.hpp.
@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,9 @@
 namespace coopnav::protocol {
 
 using data::TeamConfig;  // what every node of a team knows (data/run_input.hpp)
+using data::PlanarStep;
+using data::SensorFrame;
+using data::VisualInertialFrame;
 
 /// The estimate of one robot at the end of a step.
 struct StepEstimate {
@@ -34,9 +38,13 @@ class AgentNode {
 public:
   virtual ~AgentNode() = default;
   virtual int id() const = 0;
-  /// Begins step k = odometry.step: own odometry u(k-1) and own measurements taken at k (any order).
-  virtual void start_step(const models::OdometrySample& odometry,
-                          std::vector<models::MeasurementSample> measurements) = 0;
+  /// Begins the next step with this robot's own sensor data for it. A node takes the kind its algorithm runs on
+  /// and throws std::invalid_argument for the other.
+  virtual void start_frame(SensorFrame frame) = 0;
+  /// Planar shorthand: step k = odometry.step, own odometry u(k-1) and own measurements taken at k (any order).
+  void start_step(const models::OdometrySample& odometry, std::vector<models::MeasurementSample> measurements) {
+    start_frame(PlanarStep{odometry, std::move(measurements)});
+  }
   /// Leaves the team for good: announces it for step `step` and stops.
   virtual void leave(long step, double t) = 0;
   /// True when the current step is complete and estimate() is final for it.
@@ -89,6 +97,12 @@ public:
   void set_slot_trace(SlotTrace trace) { trace_ = std::move(trace); }
 
 protected:
+  /// The planar step in `frame`, or std::invalid_argument naming this node's robot and what it got.
+  PlanarStep& planar(SensorFrame& frame) const {
+    if (auto* p = std::get_if<PlanarStep>(&frame)) return *p;
+    throw std::invalid_argument("robot " + std::to_string(id()) + " runs a planar algorithm; its sensors gave a " +
+                                data::frame_kind(frame));
+  }
   SlotTrace trace_;
 };
 

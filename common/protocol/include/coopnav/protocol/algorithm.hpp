@@ -14,14 +14,18 @@ namespace coopnav::protocol {
 
 struct TeamRunResult;
 
-/// What a node factory is given. `bus` and `validator` outlive the node.
+/// The sensor frames an algorithm's nodes take (data/sensor_frame.hpp).
+enum class Sensors { Planar, VisualInertial };
+
+/// What a node factory is given. `bus`, `validator` and `vio` outlive the node.
 struct NodeSetup {
   const TeamConfig& team;
-  estimation::RobotInit self;
+  estimation::RobotInit self;  ///< planar: the robot's initial estimate; visual-inertial: its id (and IMU block)
   long step0;
   double t0;
   transport::Bus& bus;
   transport::MessageValidator& validator;
+  const data::VioRobot* vio = nullptr;  ///< visual-inertial: the filter's start and options
 };
 
 struct AlgorithmSpec {
@@ -33,6 +37,8 @@ struct AlgorithmSpec {
   std::unique_ptr<AgentNode> (*make_node)(NodeSetup) = nullptr;
   /// In process without nodes (an algorithm that exists only as one joint filter, e.g. the naive CL).
   TeamRunResult (*run_joint)(const data::RunInput&) = nullptr;
+  Sensors sensors = Sensors::Planar;
+  bool standalone = false;  ///< sends and needs no message (the process skips the start-up barrier and the farewell)
 };
 
 /// A registered algorithm (a handle to its registry entry; compares by identity).
@@ -44,6 +50,8 @@ public:
   bool needs_fusion_center() const { return spec_->needs_fusion_center; }
   /// True if it runs as one node per robot (agent processes); false: only in process, as one object.
   bool distributed() const { return spec_->make_node != nullptr; }
+  Sensors sensors() const { return spec_->sensors; }
+  bool standalone() const { return spec_->standalone; }
   friend bool operator==(Algorithm a, Algorithm b) { return a.spec_ == b.spec_; }
   friend bool operator!=(Algorithm a, Algorithm b) { return a.spec_ != b.spec_; }
 
@@ -53,17 +61,20 @@ private:
 
 /// Every registered algorithm, in registration order (algorithms.cpp).
 const std::vector<AlgorithmSpec>& algorithm_registry();
-std::vector<Algorithm> all_algorithms();
+/// The registered algorithms that take these sensor frames, in registration order.
+std::vector<Algorithm> all_algorithms(Sensors sensors = Sensors::Planar);
 /// By name or alias; throws std::invalid_argument naming the valid names.
 Algorithm algorithm_from_string(const std::string& name);
 inline Algorithm algorithm(const std::string& name) { return algorithm_from_string(name); }
 inline const char* to_string(Algorithm a) { return a.name().c_str(); }
 inline bool needs_fusion_center(Algorithm a) { return a.needs_fusion_center(); }
 
-/// The agent node of `algorithm`; throws std::invalid_argument for one with no distributed form.
+/// The agent node of `algorithm`; throws std::invalid_argument for one with no distributed form, or for a
+/// visual-inertial algorithm without `vio`.
 std::unique_ptr<AgentNode> make_agent_node(Algorithm algorithm, const TeamConfig& team, estimation::RobotInit self,
                                            long step0, double t0, transport::Bus& bus,
-                                           transport::MessageValidator& validator);
+                                           transport::MessageValidator& validator,
+                                           const data::VioRobot* vio = nullptr);
 
 // The node factories of the algorithm files (one per file in common/protocol/src/).
 std::unique_ptr<AgentNode> make_dead_reckoning_node(NodeSetup setup);
@@ -71,5 +82,6 @@ std::unique_ptr<AgentNode> make_centralized_client_node(NodeSetup setup);
 std::unique_ptr<AgentNode> make_imdcl_node(NodeSetup setup);
 std::unique_ptr<AgentNode> make_imdcl_row_node(NodeSetup setup);
 std::unique_ptr<AgentNode> make_ci_node(NodeSetup setup);
+std::unique_ptr<AgentNode> make_msckf_node(NodeSetup setup);
 
 }  // namespace coopnav::protocol

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -90,10 +91,17 @@ std::vector<estimation::RobotInit> initial_robots(const sim::Simulator& sim, std
 /// The validator's view of the team (robot ids, state sizes, landmark ids).
 transport::TeamDescription team_description(const sim::Simulator& sim);
 
-/// Runs `algorithm` over the whole scenario for Monte Carlo run `run`. An algorithm with no distributed form
-/// (naive CL) runs as one object (its run_joint); every other runs as nodes on an in-process Bus.
-/// Throws std::runtime_error naming what a node waits for if a step cannot complete (a protocol bug).
-TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, const InProcessFaults& faults = {});
+/// Called after every step of every robot with the robot's node, its estimate for the step just recorded (an
+/// evaluation reads more of the node, e.g. MsckfNode::state()).
+using StepObserver = std::function<void(int robot, const AgentNode& node)>;
+
+/// Runs `algorithm` over the whole input (planar steps or visual-inertial frames: the algorithm's kind). An
+/// algorithm with no distributed form (naive CL) runs as one object (its run_joint); every other runs as nodes
+/// on an in-process Bus, each robot given its own sensor frame of every step (RunInput::frame).
+/// Throws std::runtime_error naming what a node waits for if a step cannot complete (a protocol bug), and
+/// std::invalid_argument when the algorithm takes the other kind of frame.
+TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, const InProcessFaults& faults = {},
+                                  const StepObserver& observe = {});
 /// The naive CL (estimation::NaiveCl) over the whole input, as one object: the run_joint of "naive".
 TeamRunResult run_naive_in_process(const RunInput& input);
 /// Shorthand: run_team_in_process(simulated_run(sim, run)) with `team` as the team configuration.

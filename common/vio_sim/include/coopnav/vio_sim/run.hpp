@@ -1,12 +1,15 @@
-// One simulated robot through the MSCKF (the ov_eval-style bookkeeping of a run): feeds the simulator's IMU and
-// images to a VioEstimator in time order and records, after every image, the orientation / position errors
-// (deg, m), their NEES (3 dof each, quat.hpp error convention) and the time per frame by phase.
+// Simulated robots through the MSCKF and the ov_eval-style bookkeeping of a run: the robots' IMU and images go
+// as visual-inertial frames (data::RunInput) through the team runner to one "msckf" node each
+// (protocol/msckf_node.hpp), as in the agent processes; after every image a FrameEvaluator records the
+// orientation / position errors (deg, m), their NEES (3 dof each, quat.hpp error convention) and the time per
+// frame by phase.
 #pragma once
 
 #include <Eigen/Dense>
 #include <functional>
 #include <vector>
 
+#include "coopnav/data/run_input.hpp"
 #include "coopnav/vio/vio_estimator.hpp"
 #include "coopnav/vio_sim/vio_simulator.hpp"
 
@@ -28,6 +31,7 @@ struct RunRecord {
   double pos_sigma_m = 0.0;  ///< sqrt(trace P_pp)
   int features_used = 0;
   int features_rejected = 0;  ///< chi2 + triangulation
+  int features_rejected_chi2 = 0;
   bool zupt = false;
   double ms_propagation = 0.0, ms_update = 0.0, ms_marginalization = 0.0;  ///< this frame
   // poses (IMU in the world, Hamilton quaternions as in TUM files) for RPE and result files
@@ -54,10 +58,33 @@ struct RunResult {
   vio::State final_state;
 };
 
+/// The record of one processed image of a simulated robot: the filter state after it against the simulator's truth.
+class FrameEvaluator {
+public:
+  explicit FrameEvaluator(const VioSimulator& sim) : sim_(&sim) {}
+  /// `frame`: the image's index in sim.frames().
+  RunRecord record(int frame, const vio::State& state, const vio::FrameResult& result) const;
+
+private:
+  const VioSimulator* sim_;
+};
+
+/// The run's figures from its records (RMSE, mean NEES, mean time per frame by phase) and the final state.
+RunResult summarize(std::vector<RunRecord> records, const vio::State& final_state);
+
+/// How far past an image's camera time the IMU samples it carries reach (data::VisualInertialFrame): the samples
+/// that have arrived with the image. Larger than what the filter integrates before it (time offset +
+/// MsckfNode::kImuLead) for time offsets up to 80 ms.
+constexpr double kImuArrival = 0.1;
+
+/// Robot `id`'s frames: the simulator's images, each with the IMU samples since the previous one's arrival (the
+/// last image: all that remain).
+std::vector<data::VisualInertialFrame> visual_inertial_frames(const VioSimulator& sim);
+
 /// Called after every image with its record and the filter state (e.g. to write result files while running).
 using FrameCallback = std::function<void(const RunRecord&, const vio::State&)>;
 
-/// Runs the estimator from `initial` (at IMU time initial.time, which must be >= sim.t_start()).
+/// One robot from `initial` (at IMU time initial.time, which must be >= sim.t_start()) through the team runner.
 RunResult run_vio(const VioSimulator& sim, const vio::VioOptions& options, const vio::State& initial,
                   const FrameCallback& on_frame = {});
 

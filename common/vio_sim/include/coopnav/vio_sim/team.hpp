@@ -1,16 +1,22 @@
 // A VIO scenario (io/vio_scenario.hpp) made concrete for Monte Carlo run r: one simulator per robot, all sharing
-// one map (VioSimulator::team), the estimator options and the perturbed initial state of each robot. Used in
-// process (`coopnav mc`) and by each agent process (`coopnav run`: every agent builds the same world and keeps its
-// own robot), so the two give the same numbers for the same (scenario, run).
+// one map (VioSimulator::team), the estimator options and the perturbed initial state of each robot, and from them
+// the run's input (data::RunInput: every robot's visual-inertial frames) for the one team runner. Used in process
+// (`coopnav mc`, run_team below) and by each agent process (`coopnav run`: every agent builds the same world and
+// keeps its own robot's frames), so the two give the same numbers for the same (scenario, run).
 // Seeds: the map comes from the scenario seed; run r's noise (IMU, pixels, initial perturbation) from
 // run_seed(scenario seed, r), mixed with the robot id inside every stream (models::Rng).
 #pragma once
 
 #include <cstdint>
+#include <optional>
+#include <string>
 #include <vector>
+
+#include "coopnav/data/run_input.hpp"
 
 #include "coopnav/io/vio_scenario.hpp"
 #include "coopnav/vio/vio_estimator.hpp"
+#include "coopnav/vio_sim/run.hpp"
 #include "coopnav/vio_sim/vio_simulator.hpp"
 
 namespace coopnav::vio_sim {
@@ -36,5 +42,13 @@ struct VioTeam {
 
 /// Builds run r of the scenario. Throws std::runtime_error (trajectory too short, ...).
 VioTeam make_team(const io::VioScenario& scenario, std::uint64_t run);
+
+/// The team's run input: every robot's start and frames (only `only_robot`'s frames when given: an agent process).
+/// Frame k-1 is step k; a robot with fewer frames than the longest leaves after its last.
+data::RunInput run_input(const VioTeam& team, std::optional<int> only_robot = std::nullopt);
+
+/// Runs `algorithm` (a visual-inertial one, default the independent "msckf") over the team through the in-process
+/// team runner and evaluates every robot's frames against its simulator. Results in the order of team.members.
+std::vector<RunResult> run_team(const VioTeam& team, const std::string& algorithm = "msckf");
 
 }  // namespace coopnav::vio_sim
