@@ -131,7 +131,7 @@ ImuState Propagator::propagate_mean(const ImuState& x0, const ImuState& fej0, do
   return x;
 }
 
-Eigen::Vector3d Propagator::propagate(State& state, double t_target) {
+Eigen::Vector3d Propagator::propagate(State& state, double t_target, Matrix15d* Phi_out) {
   Matrix15d Phi, Q;
   ImuState fej_new;
   const ImuState x_new = propagate_mean(state.imu, state.imu_fej, state.time, t_target, &Phi, &Q, &fej_new);
@@ -145,6 +145,7 @@ Eigen::Vector3d Propagator::propagate(State& state, double t_target) {
   }
   P.block<15, 15>(0, 0) = Phi * P.block<15, 15>(0, 0) * Phi.transpose() + Q;
   P = 0.5 * (P + P.transpose()).eval();
+  if (Phi_out) *Phi_out = Phi;
   state.imu = x_new;
   state.imu_fej = fej_new;
   state.time = t_target;

@@ -56,7 +56,8 @@ public:
   void feed(const ImuSample& s);
   /// Propagates state.imu (mean, FEJ and covariance) from state.time to t_target (>= state.time).
   /// Returns the bias-corrected angular velocity at t_target (for the clone's time-offset Jacobian).
-  Eigen::Vector3d propagate(State& state, double t_target);
+  /// `Phi_out`: the IMU block's transition of this propagation (12) (CEC-VIO propagates its factors with it, (14)).
+  Eigen::Vector3d propagate(State& state, double t_target, Matrix15d* Phi_out = nullptr);
   /// Mean and accumulated Phi, Q (15x15) from x at t0 to t1 without touching a State (used by tests).
   ImuState propagate_mean(const ImuState& x, const ImuState& fej, double t0, double t1, Matrix15d* Phi,
                           Matrix15d* Q, ImuState* fej_out = nullptr) const;
