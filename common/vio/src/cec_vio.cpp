@@ -106,4 +106,110 @@ void joint_update(const std::vector<CecMember>& team, const Eigen::MatrixXd& H, 
   }
 }
 
+namespace {
+
+std::size_t member_index(const std::vector<CecMember>& team, int id) {
+  for (std::size_t i = 0; i < team.size(); ++i) {
+    if (team[i].id == id) return i;
+  }
+  throw std::invalid_argument("CEC-VIO feature: robot " + std::to_string(id) + " is not in the team");
+}
+
+}  // namespace
+
+bool joint_feature_system(const std::vector<CecMember>& team, const TeamFeature& feature, const MsckfOptions& options,
+                          Eigen::VectorXd& r, Eigen::MatrixXd& H) {
+  const auto off = joint_offsets(team);
+  std::vector<RobotTrack> views;
+  int observations = 0;
+  for (const auto& [id, track] : feature.tracks) {
+    const State& s = *team[member_index(team, id)].state;
+    views.push_back({&s, &track});
+    for (const auto& o : track.obs) observations += s.find_clone(o.t_cam) >= 0 ? 1 : 0;
+  }
+  if (observations < std::max(2, options.min_observations)) return false;
+  const auto p_f = triangulate(views, options.triangulation);
+  if (!p_f) return false;
+  // One linearization point for every robot's rows (the first robot with a clone of the feature anchors it).
+  std::optional<Eigen::Vector3d> lin = *p_f;
+  if (options.use_fej) {
+    lin.reset();
+    for (const auto& v : views) {
+      if ((lin = fej_feature_point(*v.state, *v.track, *p_f))) break;
+    }
+    if (!lin) return false;
+  }
+  std::vector<Eigen::VectorXd> rs;
+  std::vector<Eigen::MatrixXd> Hxs, Hfs;
+  std::vector<std::size_t> who;
+  int rows = 0;
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    Eigen::VectorXd r_i;
+    Eigen::MatrixXd Hx_i, Hf_i;
+    bool any = false;
+    for (const auto& o : views[v].track->obs) any = any || views[v].state->find_clone(o.t_cam) >= 0;
+    if (!any) continue;  // this robot's observations are all older than its window
+    if (!feature_linear_system(*views[v].state, *views[v].track, *p_f, *lin, options.use_fej, r_i, Hx_i, Hf_i, 1))
+      return false;
+    rows += static_cast<int>(r_i.size());
+    rs.push_back(std::move(r_i));
+    Hxs.push_back(std::move(Hx_i));
+    Hfs.push_back(std::move(Hf_i));
+    who.push_back(member_index(team, feature.tracks[v].first));
+  }
+  Eigen::MatrixXd H_f(rows, 3);
+  H.setZero(rows, off.back());
+  r.resize(rows);
+  for (std::size_t k = 0, row = 0; k < rs.size(); row += static_cast<std::size_t>(rs[k].size()), ++k) {
+    const auto m = rs[k].size();
+    r.segment(static_cast<Eigen::Index>(row), m) = rs[k];
+    H_f.middleRows(static_cast<Eigen::Index>(row), m) = Hfs[k];
+    H.block(static_cast<Eigen::Index>(row), off[who[k]], m, Hxs[k].cols()) = Hxs[k];  // (17), robot's own columns
+  }
+  if (rows <= 3) return false;
+  nullspace_project_givens(H_f, H, r);  // (18)
+  return true;
+}
+
+MsckfStats joint_msckf_update(const std::vector<CecMember>& team, const std::vector<TeamFeature>& features,
+                              const MsckfOptions& options) {
+  MsckfStats stats;
+  const Eigen::MatrixXd P = joint_covariance(team);  // (16)
+  const double sigma2 = options.pixel_sigma * options.pixel_sigma;
+  std::vector<Eigen::MatrixXd> Hs;
+  std::vector<Eigen::VectorXd> rs;
+  int rows = 0;
+  for (const auto& f : features) {
+    ++stats.features_in;
+    Eigen::VectorXd r;
+    Eigen::MatrixXd H;
+    if (!joint_feature_system(team, f, options, r, H)) {
+      ++stats.rejected_triangulation;
+      continue;
+    }
+    Eigen::MatrixXd S = H * P * H.transpose();
+    S.diagonal().array() += sigma2;
+    const double d2 = r.dot(S.llt().solve(r));
+    if (!(d2 < options.chi2_multiplier * chi2_threshold(static_cast<int>(r.size()), options.chi2_confidence))) {
+      ++stats.rejected_chi2;
+      continue;
+    }
+    rows += static_cast<int>(r.size());
+    Hs.push_back(std::move(H));
+    rs.push_back(std::move(r));
+    ++stats.features_used;
+  }
+  stats.rows = rows;
+  if (rows == 0) return stats;
+  Eigen::MatrixXd H(rows, P.cols());
+  Eigen::VectorXd r(rows);
+  for (std::size_t k = 0, row = 0; k < Hs.size(); row += static_cast<std::size_t>(rs[k].size()), ++k) {
+    H.middleRows(static_cast<Eigen::Index>(row), Hs[k].rows()) = Hs[k];
+    r.segment(static_cast<Eigen::Index>(row), rs[k].size()) = rs[k];
+  }
+  compress_measurements(H, r);
+  joint_update(team, H, r, sigma2 * Eigen::MatrixXd::Identity(r.size(), r.size()));  // (19)
+  return stats;
+}
+
 }  // namespace coopnav::vio

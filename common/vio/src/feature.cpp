@@ -59,11 +59,9 @@ struct CamPose {
   Eigen::Vector3d p_G_C;
   Eigen::Vector2d uv;  // undistorted normalized coordinates
 };
-}  // namespace
 
-std::optional<Eigen::Vector3d> triangulate(const State& state, const FeatureTrack& track,
-                                           const TriangulationOptions& options) {
-  std::vector<CamPose> views;
+/// The camera poses (current clone estimates) and undistorted observations of `track` that have a clone in `state`.
+void add_views(const State& state, const FeatureTrack& track, std::vector<CamPose>& views) {
   for (const auto& o : track.obs) {
     const int k = state.find_clone(o.t_cam);
     if (k < 0) continue;
@@ -76,6 +74,9 @@ std::optional<Eigen::Vector3d> triangulate(const State& state, const FeatureTrac
     v.uv = undistort(cal.model, cal.zeta, o.uv);
     views.push_back(v);
   }
+}
+
+std::optional<Eigen::Vector3d> triangulate_views(const std::vector<CamPose>& views, const TriangulationOptions& options) {
   if (views.size() < 2) return std::nullopt;
   // Linear solution.
   Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
@@ -144,6 +145,21 @@ std::optional<Eigen::Vector3d> triangulate(const State& state, const FeatureTrac
   }
   if ((p - views.front().p_G_C).norm() > options.max_distance) return std::nullopt;
   return p;
+}
+
+}  // namespace
+
+std::optional<Eigen::Vector3d> triangulate(const State& state, const FeatureTrack& track,
+                                           const TriangulationOptions& options) {
+  std::vector<CamPose> views;
+  add_views(state, track, views);
+  return triangulate_views(views, options);
+}
+
+std::optional<Eigen::Vector3d> triangulate(const std::vector<RobotTrack>& tracks, const TriangulationOptions& options) {
+  std::vector<CamPose> views;
+  for (const auto& t : tracks) add_views(*t.state, *t.track, views);
+  return triangulate_views(views, options);
 }
 
 std::optional<Eigen::Vector3d> zero_parallax_point(const State& state, const FeatureTrack& track,

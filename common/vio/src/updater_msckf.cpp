@@ -22,25 +22,39 @@ double chi2_threshold(int dof, double confidence) {
   return v;
 }
 
+std::optional<Eigen::Vector3d> fej_feature_point(const State& state, const FeatureTrack& track,
+                                                 const Eigen::Vector3d& p_G_f) {
+  for (const auto& o : track.obs) {
+    const int k = state.find_clone(o.t_cam);
+    if (k < 0) continue;
+    // Its position relative to the anchor (first observing clone) from the current estimates, placed with the
+    // anchor's first estimate, so that clones and feature are linearized at one consistent configuration (keeps
+    // the yaw / translation nullspace of (17), cf. OpenVINS' anchored FEJ).
+    const Clone& a = state.clones[k];
+    const Eigen::Vector3d p_A_f = jpl_to_rot(a.q_I_G) * (p_G_f - a.p_G_I);
+    return Eigen::Vector3d(jpl_to_rot(a.q_I_G_fej).transpose() * p_A_f + a.p_G_I_fej);
+  }
+  return std::nullopt;
+}
+
 bool feature_linear_system(const State& state, const FeatureTrack& track, const Eigen::Vector3d& p_G_f, bool use_fej,
                            Eigen::VectorXd& r, Eigen::MatrixXd& H_x, Eigen::MatrixXd& H_f) {
+  const auto lin = use_fej ? fej_feature_point(state, track, p_G_f) : std::optional<Eigen::Vector3d>(p_G_f);
+  if (!lin) return false;
+  return feature_linear_system(state, track, p_G_f, *lin, use_fej, r, H_x, H_f);
+}
+
+bool feature_linear_system(const State& state, const FeatureTrack& track, const Eigen::Vector3d& p_G_f,
+                           const Eigen::Vector3d& p_G_f_lin, bool use_fej, Eigen::VectorXd& r, Eigen::MatrixXd& H_x,
+                           Eigen::MatrixXd& H_f, int min_observations) {
   std::vector<std::pair<int, const TrackObservation*>> used;
   for (const auto& o : track.obs) {
     const int k = state.find_clone(o.t_cam);
     if (k >= 0) used.emplace_back(k, &o);
   }
-  if (used.size() < 2) return false;
+  if (static_cast<int>(used.size()) < min_observations) return false;
   const int m = static_cast<int>(used.size());
   const int n = state.size();
-  // FEJ linearization point of the feature: its position relative to the anchor (first observing clone) from
-  // the current estimates, placed with the anchor's first estimate, so that clones and feature are linearized
-  // at one consistent configuration (keeps the yaw / translation nullspace of (17), cf. OpenVINS' anchored FEJ).
-  Eigen::Vector3d p_G_f_lin = p_G_f;
-  if (use_fej) {
-    const Clone& a = state.clones[used.front().first];
-    const Eigen::Vector3d p_A_f = jpl_to_rot(a.q_I_G) * (p_G_f - a.p_G_I);
-    p_G_f_lin = jpl_to_rot(a.q_I_G_fej).transpose() * p_A_f + a.p_G_I_fej;
-  }
   r.setZero(2 * m);
   H_x.setZero(2 * m, n);
   H_f.setZero(2 * m, 3);

@@ -8,11 +8,15 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "coopnav/vio/cross_factors.hpp"
+#include "coopnav/vio/feature.hpp"
 #include "coopnav/vio/propagator.hpp"
 #include "coopnav/vio/state.hpp"
+#include "coopnav/vio/updater_msckf.hpp"
 
 namespace coopnav::vio {
 
@@ -45,5 +49,26 @@ Eigen::MatrixXd joint_covariance(const std::vector<CecMember>& team);
 /// std::runtime_error if S is not positive definite: in every case no state and no factor has changed.
 void joint_update(const std::vector<CecMember>& team, const Eigen::MatrixXd& H, const Eigen::VectorXd& r,
                   const Eigen::MatrixXd& R);
+
+/// A feature at the centre: the track of every robot that observed it (one robot: an independent feature; more:
+/// a common feature). Robots are named by id and must be members of the team.
+struct TeamFeature {
+  std::uint64_t id = 0;
+  std::vector<std::pair<int, FeatureTrack>> tracks;
+};
+
+/// (17) and (18) of one feature over the joint error state (joint_offsets): triangulated from every robot's
+/// observations that have a clone (triangulate(tracks)), each robot's rows from its own clones and calibration
+/// (feature_linear_system) with the feature linearized at one point for all (with FEJ: from the first listed
+/// robot's anchor clone, fej_feature_point), stacked, then the Givens nullspace projection of H_f. r and H have
+/// 2m - 3 rows. False if fewer than options.min_observations observations have a clone, the triangulation fails
+/// (no zero-parallax fallback here) or a depth is not positive. std::invalid_argument for a robot not in the team.
+bool joint_feature_system(const std::vector<CecMember>& team, const TeamFeature& feature, const MsckfOptions& options,
+                          Eigen::VectorXd& r, Eigen::MatrixXd& H);
+
+/// The centre's update (17)-(19): every feature's joint system, each through the chi-square gate against the joint
+/// covariance (16), stacked, compressed by QR when taller than the joint state, one joint_update with R = sigma^2 I.
+MsckfStats joint_msckf_update(const std::vector<CecMember>& team, const std::vector<TeamFeature>& features,
+                              const MsckfOptions& options);
 
 }  // namespace coopnav::vio

@@ -64,6 +64,16 @@ struct TriangulationOptions {
 std::optional<Eigen::Vector3d> triangulate(const State& state, const FeatureTrack& track,
                                            const TriangulationOptions& options = {});
 
+/// One robot's track of a feature that several robots observe (a common feature of Zhu et al.), with its state.
+struct RobotTrack {
+  const State* state = nullptr;
+  const FeatureTrack* track = nullptr;
+};
+/// Triangulated G_p_f from every robot's observations that have a clone in that robot's state, all states in one
+/// world frame G; the first robot's first observation is the reference of max_distance.
+std::optional<Eigen::Vector3d> triangulate(const std::vector<RobotTrack>& tracks,
+                                           const TriangulationOptions& options = {});
+
 /// Tracks that fail triangulation because the platform stands still (issue 8, the MH_05 hover). Not in OpenVINS nor
 /// in the C-VIO paper. Such a track still says that the camera did not translate relative to the scene; dropping it
 /// makes the filter dead-reckon through a standstill, and after 8 s of it the first updates of the returning

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <optional>
 #include <vector>
 
 #include "coopnav/vio/feature.hpp"
@@ -25,6 +26,16 @@ namespace coopnav::vio {
 /// that have a clone. Returns false if fewer than 2 observations remain or a depth is not positive.
 bool feature_linear_system(const State& state, const FeatureTrack& track, const Eigen::Vector3d& p_G_f, bool use_fej,
                            Eigen::VectorXd& r, Eigen::MatrixXd& H_x, Eigen::MatrixXd& H_f);
+/// The same with the Jacobians' linearization point of the feature given (the residual is at p_G_f): a feature
+/// common to several robots is linearized at one point for all (cec_vio.hpp). With use_fej the clones enter at
+/// their first estimates. False if fewer than `min_observations` observations have a clone or a depth is not positive.
+bool feature_linear_system(const State& state, const FeatureTrack& track, const Eigen::Vector3d& p_G_f,
+                           const Eigen::Vector3d& p_G_f_lin, bool use_fej, Eigen::VectorXd& r, Eigen::MatrixXd& H_x,
+                           Eigen::MatrixXd& H_f, int min_observations = 2);
+/// The FEJ linearization point of a feature at p_G_f: its position in the anchor clone (the first observation with
+/// a clone in `state`) by the current estimates, placed with the anchor's first estimate; nullopt without a clone.
+std::optional<Eigen::Vector3d> fej_feature_point(const State& state, const FeatureTrack& track,
+                                                 const Eigen::Vector3d& p_G_f);
 
 /// (18): Givens rotations that zero H_f below row 3, applied to H_f, H_x and r in place; then H_x and r keep
 /// only the rows 3.. (the nullspace projection). Requires H_f.rows() > 3.
