@@ -11,6 +11,7 @@
 #include <map>
 
 #include "coopnav/models/random.hpp"
+#include "coopnav/vio/cec_centre.hpp"
 #include "coopnav/vio/cec_vio.hpp"
 #include "coopnav/vio/state_helper.hpp"
 
@@ -271,4 +272,72 @@ TEST(CecVio, ABadUpdateIsRefusedAndChangesNoStateAndNoFactor) {
   factors[1].erase(1);
   refused(H, r, I, "only robot 1 holds a factor");
   EXPECT_THROW(factors[0].set(2, Eigen::MatrixXd::Zero(3, 3)), std::invalid_argument);  // wrong rows
+}
+
+namespace {
+
+CameraFrame frame(double t, std::initializer_list<std::uint64_t> ids) {
+  CameraFrame f;
+  f.t_cam = t;
+  for (auto id : ids) f.observations.push_back({id, Eigen::Vector2d(100.0 + id, 50.0)});
+  return f;
+}
+
+std::vector<std::uint64_t> ids(const std::vector<TeamFeature>& fs) {
+  std::vector<std::uint64_t> out;
+  for (const auto& f : fs) out.push_back(f.id);
+  return out;
+}
+
+}  // namespace
+
+TEST(CecFeatureCentre, SelectsFeaturesByThePapersRules) {
+  // Robots 1 and 2, window of 4 clones. Feature 10: robot 1 only; 20: both; 30: both, robot 2 keeps it longer.
+  CecFeatureCentre c(4);
+  c.add(1, frame(0.1, {10, 20, 30}));
+  c.add(2, frame(0.1, {20, 30}));
+  const auto window = [](double latest, bool full, double oldest) { return RobotWindow{latest, full, oldest}; };
+  EXPECT_TRUE(c.take_ready({{1, window(0.1, false, 0.1)}, {2, window(0.1, false, 0.1)}}).empty());  // all tracked
+  // t = 0.2: robot 1 loses 10 and 30, robot 2 keeps 30 and loses 20; robot 1 keeps 20.
+  c.add(1, frame(0.2, {20}));
+  c.add(2, frame(0.2, {30}));
+  // 10 (independent, lost) is ready; 30 lost in robot 1 only and 20 lost in robot 2 only are not.
+  const auto r1 = c.take_ready({{1, window(0.2, false, 0.1)}, {2, window(0.2, false, 0.1)}});
+  EXPECT_EQ(ids(r1), (std::vector<std::uint64_t>{10}));
+  ASSERT_EQ(r1[0].tracks.size(), 1u);
+  EXPECT_EQ(r1[0].tracks[0].first, 1);
+  // t = 0.3: robot 1 loses 20 too -> lost in all associated robots.
+  c.add(1, frame(0.3, {}));
+  c.add(2, frame(0.3, {30}));
+  const auto r2 = c.take_ready({{1, window(0.3, false, 0.1)}, {2, window(0.3, false, 0.1)}});
+  ASSERT_EQ(ids(r2), (std::vector<std::uint64_t>{20}));
+  ASSERT_EQ(r2[0].tracks.size(), 2u);  // both robots' tracks, ascending id
+  EXPECT_EQ(r2[0].tracks[0].first, 1);
+  EXPECT_EQ(r2[0].tracks[1].first, 2);
+  EXPECT_EQ(r2[0].tracks[0].second.obs.size(), 2u);
+  EXPECT_EQ(r2[0].tracks[1].second.obs.size(), 1u);
+  // Feature 30: lost in robot 1, still tracked by robot 2 (3 observations); its 4th reaches the maximum length.
+  EXPECT_TRUE(c.take_ready({{1, window(0.3, false, 0.1)}, {2, window(0.3, false, 0.1)}}).empty());
+  c.add(2, frame(0.4, {30}));
+  EXPECT_EQ(ids(c.take_ready({{1, window(0.4, false, 0.1)}, {2, window(0.4, false, 0.1)}})),
+            (std::vector<std::uint64_t>{30}));
+  EXPECT_EQ(c.size(), 0u);
+  // A common feature holding the oldest clone of a full window in any robot is used before it is marginalized.
+  c.add(1, frame(1.0, {40}));
+  c.add(2, frame(1.1, {40}));
+  c.add(2, frame(1.2, {40}));
+  EXPECT_TRUE(c.take_ready({{1, window(1.0, false, 1.0)}, {2, window(1.2, false, 1.1)}}).empty());
+  EXPECT_EQ(ids(c.take_ready({{1, window(1.0, true, 1.0)}, {2, window(1.2, false, 1.1)}})),
+            (std::vector<std::uint64_t>{40}));
+  // An independent feature at the oldest clone of a full window, too; and dropping old observations.
+  c.add(1, frame(2.0, {50, 60}));
+  c.add(1, frame(2.1, {60}));
+  EXPECT_EQ(ids(c.take_ready({{1, window(2.1, true, 2.0)}})), (std::vector<std::uint64_t>{50, 60}));
+  c.add(1, frame(3.0, {70}));
+  c.add(1, frame(3.1, {70, 80}));
+  c.drop_older_than(1, 3.05);
+  EXPECT_EQ(c.size(), 2u);
+  const auto r3 = c.take_ready({{1, window(3.2, false, 3.1)}});  // both lost at 3.2
+  ASSERT_EQ(ids(r3), (std::vector<std::uint64_t>{70, 80}));
+  EXPECT_EQ(r3[0].tracks[0].second.obs.size(), 1u);  // the observation at 3.0 was dropped
 }

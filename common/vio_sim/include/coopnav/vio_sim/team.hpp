@@ -51,4 +51,11 @@ data::RunInput run_input(const VioTeam& team, std::optional<int> only_robot = st
 /// team runner and evaluates every robot's frames against its simulator. Results in the order of team.members.
 std::vector<RunResult> run_team(const VioTeam& team, const std::string& algorithm = "msckf");
 
+/// CEC-VIO (Zhu et al., Sec. III) over the team in this process, the estimation math only (vio/cec_vio.hpp,
+/// vio/cec_centre.hpp): every robot propagates and clones its own state and factors, a centre collects every
+/// robot's features of each image, selects them by the paper's rules and updates the joint state; no Bus and no
+/// messages yet. Per robot, in the order of team.members; a record's ms_update is the centre's update time divided
+/// by the robots imaging in that step, features_used the team's count.
+std::vector<RunResult> run_cec_team(const VioTeam& team);
+
 }  // namespace coopnav::vio_sim
