@@ -187,7 +187,13 @@ MsckfStats joint_msckf_update(const std::vector<CecMember>& team, const std::vec
       ++stats.rejected_triangulation;
       continue;
     }
-    Eigen::MatrixXd S = H * P * H.transpose();
+    // S = H P H^T over the columns the feature touches (its robots' clones and calibration), not the joint state.
+    std::vector<Eigen::Index> cols;
+    for (Eigen::Index c = 0; c < H.cols(); ++c) {
+      if (!H.col(c).isZero(0.0)) cols.push_back(c);
+    }
+    const Eigen::MatrixXd Hc = H(Eigen::all, cols);
+    Eigen::MatrixXd S = Hc * P(cols, cols) * Hc.transpose();
     S.diagonal().array() += sigma2;
     const double d2 = r.dot(S.llt().solve(r));
     if (!(d2 < options.chi2_multiplier * chi2_threshold(static_cast<int>(r.size()), options.chi2_confidence))) {
