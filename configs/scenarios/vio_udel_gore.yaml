@@ -1,7 +1,8 @@
 # C-VIO paper (Zhu et al., ICRA 2021), Sec. V-A, "Udel_gore": a team of three robots, robot 1 on the ground truth of
 # the Gore Hall dataset of the University of Delaware (240 m, three floors), robots 2 and 3 on copies with orientation and position offsets (our choice: the
 # paper does not give them). All parameters are Table I (the defaults; written out here for the reader).
-# Each robot runs its own MSCKF (the paper's "OpenVINS" baseline); the cooperative updates are not implemented yet.
+# `coopnav mc` / `coopnav run`: each robot its own MSCKF (the paper's "OpenVINS" baseline); CEC-VIO in process:
+# build/bin/cec_vio_accuracy configs/scenarios/vio_udel_gore.yaml (docs/cooperative_vio.md).
 name: vio_udel_gore
 type: vio
 seed: 1

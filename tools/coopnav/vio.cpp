@@ -35,7 +35,8 @@ using Clock = std::chrono::steady_clock;
 void check_algorithms(const std::string& list) {
   if (list.empty() || list == "msckf") return;
   throw std::invalid_argument("--algorithms: a VIO scenario runs 'msckf' (independent MSCKF per robot, the paper's "
-                              "OpenVINS baseline); the cooperative CEC-VIO / DISC-VIO are not implemented yet, got '" +
+                              "OpenVINS baseline); CEC-VIO runs in process only so far (bench/cec_vio_accuracy, docs/cooperative_vio.md), "
+                              "DISC-VIO not yet; got '" +
                               list + "'");
 }
 
