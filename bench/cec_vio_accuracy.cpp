@@ -21,6 +21,19 @@ int main(int argc, char** argv) {
   const int first = argc > 3 ? std::stoi(argv[3]) : 0;
   vio_sim::VioMonteCarlo ind(s.rpe_segments), cec(s.rpe_segments);
   double t_ind = 0, t_cec = 0;
+  // Team time per frame by phase (ms, summed over the robots; CEC-VIO's update is the centre's), over all runs.
+  struct Phases {
+    double propagation = 0, update = 0, marginalization = 0;
+    int runs = 0;
+    void add(const std::vector<vio_sim::RunResult>& team) {
+      for (const auto& r : team) {
+        propagation += r.ms_propagation;
+        update += r.ms_update;
+        marginalization += r.ms_marginalization;
+      }
+      ++runs;
+    }
+  } ph_ind, ph_cec;
   for (int r = first; r < first + runs; ++r) {
     const auto team = vio_sim::make_team(s, static_cast<std::uint64_t>(r));
     auto t0 = std::chrono::steady_clock::now();
@@ -29,6 +42,8 @@ int main(int argc, char** argv) {
     t0 = std::chrono::steady_clock::now();
     const auto b = vio_sim::run_cec_team(team);
     const double db = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ph_ind.add(a);
+    ph_cec.add(b);
     t_ind += da;
     t_cec += db;
     for (std::size_t i = 0; i < team.members.size(); ++i) {
@@ -52,5 +67,10 @@ int main(int argc, char** argv) {
   std::printf("| mean | %.3f / %.3f | %.3f / %.3f | %.2f / %.2f | | | |\n", so / ind.robots().size(), sp / ind.robots().size(),
               co / ind.robots().size(), cp / ind.robots().size(), co / so, cp / sp);
   std::printf("wall: independent %.1f s, cec_vio %.1f s (%d runs, this process, one thread)\n", t_ind, t_cec, runs);
+  for (const auto* p : {&ph_ind, &ph_cec}) {
+    std::printf("%s team ms per frame: propagation+cloning %.3f, update %.3f, marginalization %.3f\n",
+                p == &ph_ind ? "independent" : "cec_vio", p->propagation / p->runs, p->update / p->runs,
+                p->marginalization / p->runs);
+  }
   return 0;
 }

@@ -1,5 +1,6 @@
 #include "coopnav/vio/cec_vio.hpp"
 
+#include <algorithm>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -63,32 +64,16 @@ Eigen::MatrixXd joint_covariance(const std::vector<CecMember>& team) {
   return P;
 }
 
-void joint_update(const std::vector<CecMember>& team, const Eigen::MatrixXd& H, const Eigen::VectorXd& r,
-                  const Eigen::MatrixXd& R) {
-  const Eigen::MatrixXd P = joint_covariance(team);  // validates the team
-  const auto off = joint_offsets(team);
-  const int n = off.back();
-  const auto m = r.size();
-  if (H.cols() != n || H.rows() != m || R.rows() != m || R.cols() != m)
-    throw std::invalid_argument("CEC-VIO update: H is " + std::to_string(H.rows()) + "x" + std::to_string(H.cols()) +
-                                ", r " + std::to_string(m) + ", R " + std::to_string(R.rows()) + "x" +
-                                std::to_string(R.cols()) + " for a joint state of " + std::to_string(n));
-  if (!H.allFinite() || !r.allFinite() || !R.allFinite()) throw std::invalid_argument("CEC-VIO update: non-finite H, r or R");
-  if (m == 0) return;
-  if ((R - R.transpose()).cwiseAbs().maxCoeff() > 1e-12 * std::max(1.0, R.cwiseAbs().maxCoeff()) ||
-      R.llt().info() != Eigen::Success)
-    throw std::invalid_argument("CEC-VIO update: R is not symmetric positive definite");
-  // (19): K = P H^T S^-1, P+ = P - K S K^T = P - P H^T S^-1 H P.
-  const Eigen::MatrixXd PHt = P * H.transpose();
-  Eigen::MatrixXd S = H * PHt + R;
-  S = 0.5 * (S + S.transpose()).eval();
-  const Eigen::LLT<Eigen::MatrixXd> llt(S);
-  if (llt.info() != Eigen::Success) throw std::runtime_error("CEC-VIO update: S is not positive definite");
-  const Eigen::MatrixXd Kt = llt.solve(PHt.transpose());
-  const Eigen::VectorXd dx = Kt.transpose() * r;
-  Eigen::MatrixXd P_new = P - PHt * Kt;
-  P_new = 0.5 * (P_new + P_new.transpose()).eval();
-  // Nothing has changed so far; now each robot's part goes back, and (13) decomposes the cross terms again.
+namespace {
+
+void require_finite_system(const Eigen::MatrixXd& H, const Eigen::VectorXd& r) {
+  if (!H.allFinite() || !r.allFinite()) throw std::invalid_argument("CEC-VIO update: non-finite H, r or R");
+}
+
+/// (19)'s result back to the robots: each x_i <- x_i (+) dx_i, P_ii <- P+_ii, and every new P+_ij decomposed by
+/// (13): sigma_ij = P+_ij at the member with the lower id, sigma_ji = I at the other.
+void write_back(const std::vector<CecMember>& team, const std::vector<int>& off, const Eigen::VectorXd& dx,
+                const Eigen::MatrixXd& P_new) {
   for (std::size_t a = 0; a < team.size(); ++a) {
     State& s = *team[a].state;
     const int na = s.size();
@@ -106,6 +91,73 @@ void joint_update(const std::vector<CecMember>& team, const Eigen::MatrixXd& H, 
   }
 }
 
+/// Rows of a linear system over some columns of the joint error state: the full H is zero outside `cols`.
+struct SparseRows {
+  std::vector<Eigen::Index> cols;  ///< ascending joint columns
+  Eigen::MatrixXd H;               ///< rows x cols.size()
+  Eigen::VectorXd r;
+};
+
+/// (19) with H given as blocks of rows, each over its own columns, R = sigma2 I, the blocks' noises independent.
+/// The blocks are applied one after another, which for one linearization is the same update as all at once:
+/// each block's residual is taken at the estimate the blocks before it produced (r_b - H_b dx), and its
+/// P+ = P - W^T W with W = L^-1 H_b P, S_b = H_b P H_b^T + R_b = L L^T. Then S and W are per block (m_b^2, not
+/// m^2) and the products with H touch only the block's columns. P is the joint covariance (16); it and the robots
+/// change only at the end, so an exception (S not positive definite, non-finite input) leaves everything as it was.
+void sparse_joint_update(const std::vector<CecMember>& team, const std::vector<int>& off, Eigen::MatrixXd P,
+                         const std::vector<SparseRows>& blocks, double sigma2) {
+  const Eigen::Index n = off.back();
+  for (const auto& b : blocks) require_finite_system(b.H, b.r);
+  Eigen::VectorXd dx = Eigen::VectorXd::Zero(n);
+  for (const auto& b : blocks) {
+    const Eigen::Index m = b.H.rows();
+    if (m == 0) continue;
+    const Eigen::MatrixXd HP = b.H * P(b.cols, Eigen::all);  // H P, m x n
+    Eigen::MatrixXd S = HP(Eigen::all, b.cols) * b.H.transpose();
+    S.diagonal().array() += sigma2;
+    S = 0.5 * (S + S.transpose()).eval();
+    const Eigen::LLT<Eigen::MatrixXd> llt(S);
+    if (llt.info() != Eigen::Success) throw std::runtime_error("CEC-VIO update: S is not positive definite");
+    const Eigen::MatrixXd W = llt.matrixL().solve(HP);  // m x n
+    const Eigen::VectorXd r = b.r - b.H * dx(b.cols);
+    dx.noalias() += W.transpose() * llt.matrixL().solve(r);  // K r = P H^T S^-1 r
+    P.selfadjointView<Eigen::Lower>().rankUpdate(W.transpose(), -1.0);  // P - P H^T S^-1 H P
+    P.triangularView<Eigen::StrictlyUpper>() = P.transpose();
+  }
+  write_back(team, off, dx, P);
+}
+
+}  // namespace
+
+void joint_update(const std::vector<CecMember>& team, const Eigen::MatrixXd& H, const Eigen::VectorXd& r,
+                  const Eigen::MatrixXd& R) {
+  const Eigen::MatrixXd P = joint_covariance(team);  // validates the team
+  const auto off = joint_offsets(team);
+  const int n = off.back();
+  const auto m = r.size();
+  if (H.cols() != n || H.rows() != m || R.rows() != m || R.cols() != m)
+    throw std::invalid_argument("CEC-VIO update: H is " + std::to_string(H.rows()) + "x" + std::to_string(H.cols()) +
+                                ", r " + std::to_string(m) + ", R " + std::to_string(R.rows()) + "x" +
+                                std::to_string(R.cols()) + " for a joint state of " + std::to_string(n));
+  require_finite_system(H, r);
+  if (!R.allFinite()) throw std::invalid_argument("CEC-VIO update: non-finite H, r or R");
+  if (m == 0) return;
+  if ((R - R.transpose()).cwiseAbs().maxCoeff() > 1e-12 * std::max(1.0, R.cwiseAbs().maxCoeff()) ||
+      R.llt().info() != Eigen::Success)
+    throw std::invalid_argument("CEC-VIO update: R is not symmetric positive definite");
+  // (19): K = P H^T S^-1, P+ = P - K S K^T = P - P H^T S^-1 H P.
+  const Eigen::MatrixXd PHt = P * H.transpose();
+  Eigen::MatrixXd S = H * PHt + R;
+  S = 0.5 * (S + S.transpose()).eval();
+  const Eigen::LLT<Eigen::MatrixXd> llt(S);
+  if (llt.info() != Eigen::Success) throw std::runtime_error("CEC-VIO update: S is not positive definite");
+  const Eigen::MatrixXd Kt = llt.solve(PHt.transpose());
+  const Eigen::VectorXd dx = Kt.transpose() * r;
+  Eigen::MatrixXd P_new = P - PHt * Kt;
+  P_new = 0.5 * (P_new + P_new.transpose()).eval();
+  write_back(team, off, dx, P_new);  // nothing has changed before this
+}
+
 namespace {
 
 std::size_t member_index(const std::vector<CecMember>& team, int id) {
@@ -115,11 +167,11 @@ std::size_t member_index(const std::vector<CecMember>& team, int id) {
   throw std::invalid_argument("CEC-VIO feature: robot " + std::to_string(id) + " is not in the team");
 }
 
-}  // namespace
-
-bool joint_feature_system(const std::vector<CecMember>& team, const TeamFeature& feature, const MsckfOptions& options,
-                          Eigen::VectorXd& r, Eigen::MatrixXd& H) {
-  const auto off = joint_offsets(team);
+/// joint_feature_system over the columns the feature touches only (its robots' clones and calibration); the
+/// Givens rotations of (18) leave zero columns zero, so this is the full system without its zero columns.
+/// `robots`: the members (indices into team) whose rows it holds.
+bool feature_rows(const std::vector<CecMember>& team, const std::vector<int>& off, const TeamFeature& feature,
+                  const MsckfOptions& options, SparseRows& out, std::vector<std::size_t>& robots) {
   std::vector<RobotTrack> views;
   int observations = 0;
   for (const auto& [id, track] : feature.tracks) {
@@ -139,82 +191,125 @@ bool joint_feature_system(const std::vector<CecMember>& team, const TeamFeature&
     }
     if (!lin) return false;
   }
-  std::vector<Eigen::VectorXd> rs;
-  std::vector<Eigen::MatrixXd> Hxs, Hfs;
-  std::vector<std::size_t> who;
+  struct RobotRows {
+    Eigen::VectorXd r;
+    Eigen::MatrixXd Hx, Hf;
+    std::vector<Eigen::Index> local_cols;  // this robot's columns that its rows touch
+    std::size_t member = 0;
+  };
+  std::vector<RobotRows> parts;
   int rows = 0;
   for (std::size_t v = 0; v < views.size(); ++v) {
-    Eigen::VectorXd r_i;
-    Eigen::MatrixXd Hx_i, Hf_i;
     bool any = false;
     for (const auto& o : views[v].track->obs) any = any || views[v].state->find_clone(o.t_cam) >= 0;
     if (!any) continue;  // this robot's observations are all older than its window
-    if (!feature_linear_system(*views[v].state, *views[v].track, *p_f, *lin, options.use_fej, r_i, Hx_i, Hf_i, 1))
+    RobotRows p;
+    if (!feature_linear_system(*views[v].state, *views[v].track, *p_f, *lin, options.use_fej, p.r, p.Hx, p.Hf, 1))
       return false;
-    rows += static_cast<int>(r_i.size());
-    rs.push_back(std::move(r_i));
-    Hxs.push_back(std::move(Hx_i));
-    Hfs.push_back(std::move(Hf_i));
-    who.push_back(member_index(team, feature.tracks[v].first));
-  }
-  Eigen::MatrixXd H_f(rows, 3);
-  H.setZero(rows, off.back());
-  r.resize(rows);
-  for (std::size_t k = 0, row = 0; k < rs.size(); row += static_cast<std::size_t>(rs[k].size()), ++k) {
-    const auto m = rs[k].size();
-    r.segment(static_cast<Eigen::Index>(row), m) = rs[k];
-    H_f.middleRows(static_cast<Eigen::Index>(row), m) = Hfs[k];
-    H.block(static_cast<Eigen::Index>(row), off[who[k]], m, Hxs[k].cols()) = Hxs[k];  // (17), robot's own columns
+    for (Eigen::Index c = 0; c < p.Hx.cols(); ++c) {
+      if (!p.Hx.col(c).isZero(0.0)) p.local_cols.push_back(c);
+    }
+    p.member = member_index(team, feature.tracks[v].first);
+    rows += static_cast<int>(p.r.size());
+    parts.push_back(std::move(p));
   }
   if (rows <= 3) return false;
-  nullspace_project_givens(H_f, H, r);  // (18)
+  std::sort(parts.begin(), parts.end(), [&](const RobotRows& a, const RobotRows& b) { return off[a.member] < off[b.member]; });
+  out.cols.clear();
+  robots.clear();
+  for (const auto& p : parts) {
+    robots.push_back(p.member);
+    for (auto c : p.local_cols) out.cols.push_back(off[p.member] + c);  // (17): the robot's own columns
+  }
+  Eigen::MatrixXd H_f(rows, 3);
+  out.H.setZero(rows, static_cast<Eigen::Index>(out.cols.size()));
+  out.r.resize(rows);
+  Eigen::Index row = 0, col = 0;
+  for (const auto& p : parts) {
+    const auto m = p.r.size();
+    const auto w = static_cast<Eigen::Index>(p.local_cols.size());
+    out.r.segment(row, m) = p.r;
+    H_f.middleRows(row, m) = p.Hf;
+    out.H.block(row, col, m, w) = p.Hx(Eigen::all, p.local_cols);
+    row += m;
+    col += w;
+  }
+  nullspace_project_givens(H_f, out.H, out.r);  // (18)
+  return true;
+}
+
+}  // namespace
+
+bool joint_feature_system(const std::vector<CecMember>& team, const TeamFeature& feature, const MsckfOptions& options,
+                          Eigen::VectorXd& r, Eigen::MatrixXd& H) {
+  const auto off = joint_offsets(team);
+  SparseRows rows;
+  std::vector<std::size_t> robots;
+  if (!feature_rows(team, off, feature, options, rows, robots)) return false;
+  r = std::move(rows.r);
+  H.setZero(rows.H.rows(), off.back());
+  H(Eigen::all, rows.cols) = rows.H;
   return true;
 }
 
 MsckfStats joint_msckf_update(const std::vector<CecMember>& team, const std::vector<TeamFeature>& features,
                               const MsckfOptions& options) {
   MsckfStats stats;
+  const auto off = joint_offsets(team);
   const Eigen::MatrixXd P = joint_covariance(team);  // (16)
   const double sigma2 = options.pixel_sigma * options.pixel_sigma;
-  std::vector<Eigen::MatrixXd> Hs;
-  std::vector<Eigen::VectorXd> rs;
-  int rows = 0;
+  // Rows grouped for compression: one group per robot for its independent features (only its columns), one for
+  // the common features. Compressing each group by QR (an orthogonal transform of its rows) leaves the update
+  // (19) unchanged and keeps H block-sparse.
+  std::vector<std::vector<SparseRows>> groups(team.size() + 1);
   for (const auto& f : features) {
     ++stats.features_in;
-    Eigen::VectorXd r;
-    Eigen::MatrixXd H;
-    if (!joint_feature_system(team, f, options, r, H)) {
+    SparseRows fr;
+    std::vector<std::size_t> robots;
+    if (!feature_rows(team, off, f, options, fr, robots)) {
       ++stats.rejected_triangulation;
       continue;
     }
-    // S = H P H^T over the columns the feature touches (its robots' clones and calibration), not the joint state.
-    std::vector<Eigen::Index> cols;
-    for (Eigen::Index c = 0; c < H.cols(); ++c) {
-      if (!H.col(c).isZero(0.0)) cols.push_back(c);
-    }
-    const Eigen::MatrixXd Hc = H(Eigen::all, cols);
-    Eigen::MatrixXd S = Hc * P(cols, cols) * Hc.transpose();
+    // Chi-square gate: S = H P H^T + sigma^2 I over the columns the feature touches.
+    const Eigen::MatrixXd P_f = P(fr.cols, fr.cols);  // gathered once: a product with an indexed view is slow
+    const Eigen::MatrixXd HP = fr.H * P_f;
+    Eigen::MatrixXd S = HP * fr.H.transpose();
     S.diagonal().array() += sigma2;
-    const double d2 = r.dot(S.llt().solve(r));
-    if (!(d2 < options.chi2_multiplier * chi2_threshold(static_cast<int>(r.size()), options.chi2_confidence))) {
+    const double d2 = fr.r.dot(S.llt().solve(fr.r));
+    if (!(d2 < options.chi2_multiplier * chi2_threshold(static_cast<int>(fr.r.size()), options.chi2_confidence))) {
       ++stats.rejected_chi2;
       continue;
     }
-    rows += static_cast<int>(r.size());
-    Hs.push_back(std::move(H));
-    rs.push_back(std::move(r));
+    stats.rows += static_cast<int>(fr.r.size());
     ++stats.features_used;
+    groups[robots.size() == 1 ? robots.front() : team.size()].push_back(std::move(fr));
   }
-  stats.rows = rows;
-  if (rows == 0) return stats;
-  Eigen::MatrixXd H(rows, P.cols());
-  Eigen::VectorXd r(rows);
-  for (std::size_t k = 0, row = 0; k < Hs.size(); row += static_cast<std::size_t>(rs[k].size()), ++k) {
-    H.middleRows(static_cast<Eigen::Index>(row), Hs[k].rows()) = Hs[k];
-    r.segment(static_cast<Eigen::Index>(row), rs[k].size()) = rs[k];
+  std::vector<SparseRows> blocks;
+  for (auto& group : groups) {
+    if (group.empty()) continue;
+    SparseRows b;
+    Eigen::Index rows = 0;
+    for (const auto& fr : group) {
+      b.cols.insert(b.cols.end(), fr.cols.begin(), fr.cols.end());
+      rows += fr.H.rows();
+    }
+    std::sort(b.cols.begin(), b.cols.end());
+    b.cols.erase(std::unique(b.cols.begin(), b.cols.end()), b.cols.end());
+    b.H.setZero(rows, static_cast<Eigen::Index>(b.cols.size()));
+    b.r.resize(rows);
+    Eigen::Index row = 0;
+    for (const auto& fr : group) {
+      for (std::size_t c = 0; c < fr.cols.size(); ++c) {
+        const auto at = std::lower_bound(b.cols.begin(), b.cols.end(), fr.cols[c]) - b.cols.begin();
+        b.H.block(row, at, fr.H.rows(), 1) = fr.H.col(static_cast<Eigen::Index>(c));
+      }
+      b.r.segment(row, fr.r.size()) = fr.r;
+      row += fr.H.rows();
+    }
+    compress_measurements(b.H, b.r);
+    blocks.push_back(std::move(b));
   }
-  compress_measurements(H, r);
-  joint_update(team, H, r, sigma2 * Eigen::MatrixXd::Identity(r.size(), r.size()));  // (19)
+  sparse_joint_update(team, off, P, blocks, sigma2);  // (19), (13)
   return stats;
 }
 
