@@ -45,7 +45,7 @@ public:
   }
   void start(const protocol::AgentNode&) override {}
   void record(const protocol::AgentNode& node) override {
-    const auto& msckf = dynamic_cast<const protocol::MsckfNode&>(node);
+    const auto& msckf = dynamic_cast<const protocol::VioNode&>(node);
     if (!msckf.last_frame()) return;  // an image before the filter's start
     const auto r = evaluate_.record(static_cast<int>(msckf.step() - 1), msckf.state(), *msckf.last_frame());
     estimate_->write_pose3(r.t, r.p_est, r.q_est);

@@ -16,6 +16,8 @@ add_library(coopnav_protocol STATIC
   src/imdcl_row_node.cpp
   src/ci_node.cpp
   src/msckf_node.cpp
+  src/cec_vio_node.cpp
+  src/vio_convert.cpp
   src/fusion_center_node.cpp
   src/team_runner.cpp)
 target_include_directories(coopnav_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

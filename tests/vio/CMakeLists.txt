@@ -14,5 +14,7 @@ coopnav_add_gtest(NAME test_vio_observability SOURCES test_vio_observability.cpp
 coopnav_add_gtest(NAME test_vio_hover SOURCES test_vio_hover.cpp LIBS coopnav_vio_sim coopnav_eval TIMEOUT 120)
 coopnav_add_gtest(NAME test_vio_runner SOURCES test_vio_runner.cpp LIBS coopnav_vio_sim coopnav_protocol coopnav_sim coopnav_io
   TIMEOUT 120)
+coopnav_add_gtest(NAME test_cec_vio_nodes SOURCES test_cec_vio_nodes.cpp LIBS coopnav_vio_sim coopnav_protocol coopnav_sim coopnav_io
+  TIMEOUT 120)
 coopnav_add_gtest(NAME test_cec_vio SOURCES test_cec_vio.cpp LIBS coopnav_vio coopnav_models TIMEOUT 120)
 coopnav_add_gtest(NAME test_cec_vio_team SOURCES test_cec_vio_team.cpp LIBS coopnav_vio_sim coopnav_io TIMEOUT 300)

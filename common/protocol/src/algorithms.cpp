@@ -11,7 +11,7 @@ const std::vector<AlgorithmSpec>& algorithm_registry() {
       {"dead_reckoning", {}, "each robot alone, odometry only (16a)/(16b); no traffic", false,
        &make_dead_reckoning_node, nullptr, Sensors::Planar, true},
       {"centralized", {}, "Kia et al. Algorithm 1 in a fusion center (17)-(19)", true, &make_centralized_client_node,
-       nullptr},
+       nullptr, Sensors::Planar, false, &make_fusion_center_node},
       {"imdcl", {}, "interim-master decentralized EKF, Kia et al. Algorithm 2: O(N^2) storage, O(1) messages", false,
        &make_imdcl_node, nullptr},
       // Algorithm 3 by what it keeps; "imdcl_alt", its name before, still works.
@@ -23,6 +23,8 @@ const std::vector<AlgorithmSpec>& algorithm_registry() {
       {"ci", {}, "covariance-intersection DCL (Carrillo-Arce et al. 2013)", false, &make_ci_node, nullptr},
       {"msckf", {}, "each robot its own MSCKF VIO, no messages (Zhu et al.'s OpenVINS baseline)", false,
        &make_msckf_node, nullptr, Sensors::VisualInertial, true},
+      {"cec_vio", {}, "CEC-VIO (Zhu et al. Sec. III): centralized-equivalent cooperative VIO, the update at a centre",
+       true, &make_cec_vio_node, nullptr, Sensors::VisualInertial, false, &make_cec_vio_centre_node},
   };
   return registry;
 }
@@ -60,6 +62,13 @@ std::unique_ptr<AgentNode> make_agent_node(Algorithm algorithm, const TeamConfig
                                 " has no visual-inertial start (a planar scenario?)");
   }
   return algorithm.spec().make_node(NodeSetup{team, std::move(self), step0, t0, bus, validator, vio});
+}
+
+std::unique_ptr<CenterNode> make_center_node(Algorithm algorithm, CenterSetup setup) {
+  if (!algorithm.needs_fusion_center() || !algorithm.spec().make_center) {
+    throw std::invalid_argument("algorithm " + algorithm.name() + " has no centre");
+  }
+  return algorithm.spec().make_center(setup);
 }
 
 }  // namespace coopnav::protocol

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "coopnav/models/measurement_models.hpp"
+#include "coopnav/protocol/algorithm.hpp"
 #include "coopnav/protocol/fusion_center_node.hpp"
 #include "coopnav/protocol/convert.hpp"
 
@@ -37,6 +38,11 @@ FusionCenterNode::FusionCenterNode(const TeamConfig& team, std::vector<estimatio
       advance();
     }
   });
+}
+
+std::unique_ptr<CenterNode> make_fusion_center_node(CenterSetup s) {
+  return std::make_unique<FusionCenterNode>(s.input.team, s.input.robots, s.step0, s.t0, s.bus, s.validator,
+                                            s.joint_every);
 }
 
 void FusionCenterNode::peer_lost(int id) {

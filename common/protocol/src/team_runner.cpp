@@ -182,11 +182,11 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, co
   }
   std::unique_ptr<transport::InProcessBus> center_bus;
   std::unique_ptr<transport::MessageValidator> center_validator;
-  std::unique_ptr<FusionCenterNode> center;
+  std::unique_ptr<CenterNode> center;
   if (needs_fusion_center(algorithm)) {
     center_bus = network.join();
     center_validator = std::make_unique<transport::MessageValidator>(desc);
-    center = std::make_unique<FusionCenterNode>(team, inits, 0, 0.0, *center_bus, *center_validator);
+    center = make_center_node(algorithm, {input, 0, 0.0, *center_bus, *center_validator});
   }
 
   auto retire = [&](int id, const Member& m) {
@@ -269,7 +269,7 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, co
   for (auto& [id, m] : members) retire(id, m);
   if (center) {
     result.center_sent = center_bus->statistics().total_sent();
-    result.gate_rejections += center->filter().gate_rejections();
+    result.gate_rejections += center->gate_rejections();
     result.rejected_messages += center_validator->rejected_total();
   }
   result.dropped = network.dropped();

@@ -494,9 +494,13 @@ std::optional<Rejection> MessageValidator::check_body(const msg::FeatureRequest&
 std::optional<Rejection> MessageValidator::check_body(const msg::CloneWindow& m) const {
   Checker c(limits_);
   COOPNAV_TRY(c.vector(m.imu_state(), 16, "imu_state"));
+  COOPNAV_TRY(c.vector(m.imu_state_fej(), 16, "imu_state_fej"));
   COOPNAV_TRY(c.vector(m.clone_stamps(), -1, "clone_stamps"));
   COOPNAV_TRY(c.vector(m.clone_poses(), static_cast<long>(7 * m.clone_stamps().size()), "clone_poses"));
+  COOPNAV_TRY(c.vector(m.clone_poses_fej(), static_cast<long>(7 * m.clone_stamps().size()), "clone_poses_fej"));
   COOPNAV_TRY(c.vector(m.calibration(), -1, "calibration"));
+  if (m.calibration().size() % 16 != 0) return fail(reject::kWrongSize, "calibration is not 16 per camera");
+  if (!std::isfinite(m.stamp())) return fail(reject::kNotFinite, "window stamp");
   COOPNAV_TRY(c.matrix(m.P(), -1, -1, "P"));
   if (m.P().rows() != m.P().cols()) return fail(reject::kWrongSize, "P is not square");
   return {};

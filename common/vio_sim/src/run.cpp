@@ -109,7 +109,7 @@ RunResult run_vio(const VioSimulator& sim, const VioOptions& options, const Stat
   State final_state = initial;
   const long last_step = static_cast<long>(in.frames[id].size());
   protocol::run_team_in_process(in, protocol::algorithm("msckf"), {}, [&](int, const protocol::AgentNode& node) {
-    const auto& msckf = dynamic_cast<const protocol::MsckfNode&>(node);
+    const auto& msckf = dynamic_cast<const protocol::VioNode&>(node);
     if (msckf.last_frame()) {
       records.push_back(evaluate.record(static_cast<int>(msckf.step() - 1), msckf.state(), *msckf.last_frame()));
       if (on_frame) on_frame(records.back(), msckf.state());

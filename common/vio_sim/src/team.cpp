@@ -142,7 +142,7 @@ std::vector<RunResult> run_team(const VioTeam& team, const std::string& algorith
   }
   protocol::run_team_in_process(in, protocol::algorithm(algorithm), {}, [&](int id, const protocol::AgentNode& node) {
     const std::size_t i = index.at(id);
-    const auto& msckf = dynamic_cast<const protocol::MsckfNode&>(node);
+    const auto& msckf = dynamic_cast<const protocol::VioNode&>(node);
     if (msckf.last_frame())
       records[i].push_back(evaluators[i].record(static_cast<int>(msckf.step() - 1), msckf.state(), *msckf.last_frame()));
     if (msckf.step() == static_cast<long>(team.sims[i].frames().size())) final_states[i] = msckf.state();

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "coopnav/protocol/agent_node.hpp"
+#include "coopnav/protocol/center_node.hpp"
 
 namespace coopnav::protocol {
 
@@ -39,6 +40,8 @@ struct AlgorithmSpec {
   TeamRunResult (*run_joint)(const data::RunInput&) = nullptr;
   Sensors sensors = Sensors::Planar;
   bool standalone = false;  ///< sends and needs no message (the process skips the start-up barrier and the farewell)
+  /// The centre (needs_fusion_center): the fusion-center process and the team runner make it through this.
+  std::unique_ptr<CenterNode> (*make_center)(CenterSetup) = nullptr;
 };
 
 /// A registered algorithm (a handle to its registry entry; compares by identity).
@@ -76,6 +79,9 @@ std::unique_ptr<AgentNode> make_agent_node(Algorithm algorithm, const TeamConfig
                                            transport::MessageValidator& validator,
                                            const data::VioRobot* vio = nullptr);
 
+/// The centre of an algorithm that needs one; std::invalid_argument for one that does not.
+std::unique_ptr<CenterNode> make_center_node(Algorithm algorithm, CenterSetup setup);
+
 // The node factories of the algorithm files (one per file in common/protocol/src/).
 std::unique_ptr<AgentNode> make_dead_reckoning_node(NodeSetup setup);
 std::unique_ptr<AgentNode> make_centralized_client_node(NodeSetup setup);
@@ -83,5 +89,8 @@ std::unique_ptr<AgentNode> make_imdcl_node(NodeSetup setup);
 std::unique_ptr<AgentNode> make_imdcl_row_node(NodeSetup setup);
 std::unique_ptr<AgentNode> make_ci_node(NodeSetup setup);
 std::unique_ptr<AgentNode> make_msckf_node(NodeSetup setup);
+std::unique_ptr<AgentNode> make_cec_vio_node(NodeSetup setup);
+std::unique_ptr<CenterNode> make_fusion_center_node(CenterSetup setup);
+std::unique_ptr<CenterNode> make_cec_vio_centre_node(CenterSetup setup);
 
 }  // namespace coopnav::protocol

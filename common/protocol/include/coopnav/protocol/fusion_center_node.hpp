@@ -8,6 +8,7 @@
 
 #include "coopnav/estimation/centralized_ekf.hpp"
 #include "coopnav/protocol/agent_node.hpp"
+#include "coopnav/protocol/center_node.hpp"
 #include "coopnav/protocol/stamped_publisher.hpp"
 
 namespace coopnav::protocol {
@@ -16,16 +17,17 @@ namespace coopnav::protocol {
 /// every step; when every live robot's are in, the center propagates all robots (16), updates with all
 /// measurements in canonical order (17)-(19), and publishes every robot's Estimate (and every
 /// `joint_every` steps the JointEstimate, so agents can take over if the center dies).
-class FusionCenterNode {
+class FusionCenterNode final : public CenterNode {
 public:
   FusionCenterNode(const TeamConfig& team, std::vector<estimation::RobotInit> robots, long step0, double t0,
                    transport::Bus& bus, transport::MessageValidator& validator, long joint_every = 0);
-  long step() const { return step_; }
+  long step() const override { return step_; }
   const estimation::CentralizedEkf& filter() const { return ekf_; }
-  void peer_lost(int id);
-  std::string status() const;
+  void peer_lost(int id) override;
+  std::string status() const override;
   /// True once every robot has left (Heartbeat done).
-  bool finished() const { return live_.empty(); }
+  bool finished() const override { return live_.empty(); }
+  long gate_rejections() const override { return ekf_.gate_rejections(); }
 
 private:
   void advance();

@@ -17,7 +17,17 @@ namespace coopnav::protocol {
 /// covariance (dtheta: JPL error in the IMU frame, vio/quat.hpp).
 StepEstimate imu_estimate(const vio::State& state, long step);
 
-class MsckfNode final : public AgentNode {
+/// What every visual-inertial node shows an evaluation after a step (vio_sim::FrameEvaluator): its full filter
+/// state and the result of this step's image.
+class VioNode : public AgentNode {
+public:
+  virtual long step() const = 0;
+  virtual const vio::State& state() const = 0;
+  /// The result of this step's image; empty when it was skipped.
+  virtual const std::optional<vio::FrameResult>& last_frame() const = 0;
+};
+
+class MsckfNode final : public VioNode {
 public:
   /// The IMU samples a frame carries may reach past what the filter integrates before that image (up to
   /// t_cam + t_offset + kImuLead); the node keeps the rest for the next image.
@@ -36,10 +46,9 @@ public:
   std::string status() const override;
   long gate_rejections() const override { return rejected_chi2_; }
 
-  long step() const { return step_; }
-  const vio::State& state() const { return estimator_.state(); }
-  /// The result of this step's image; empty when it was skipped.
-  const std::optional<vio::FrameResult>& last_frame() const { return last_; }
+  long step() const override { return step_; }
+  const vio::State& state() const override { return estimator_.state(); }
+  const std::optional<vio::FrameResult>& last_frame() const override { return last_; }
 
 private:
   int id_;
