@@ -139,6 +139,11 @@ int main(int argc, char** argv) {
     auto matched = [&] {
       const auto hb = bus.matched("coopnav/Heartbeat");
       if (hb.writer_matched < agent_peers || hb.reader_matched < agent_peers) return false;
+      if (centralized && input.visual_inertial()) {  // cec_vio: the centre reads features and states, sends corrections
+        return bus.matched("coopnav/FeatureFrame").writer_matched >= 1 &&
+               bus.matched("coopnav/CecVioState").writer_matched >= 1 &&
+               bus.matched("coopnav/CecVioCorrection").reader_matched >= 1;
+      }
       if (centralized) {
         return bus.matched("coopnav/Odometry").writer_matched >= 1 &&
                bus.matched("coopnav/MeasurementSet").writer_matched >= 1 &&

@@ -1,5 +1,6 @@
-// coopnav-fusion-center: the centralized mode (Kia et al. Algorithm 1). Agents send odometry and
-// measurements every step; the center runs the joint EKF and publishes every robot's estimate.
+// coopnav-fusion-center: the centre of a team. Centralized (Kia et al. Algorithm 1): agents send odometry and
+// measurements every step; the center runs the joint EKF and publishes every robot's estimate. cec_vio (Zhu et al.
+// Sec. III): robots send their image's features and their state; the centre updates the joint state.
 #include <csignal>
 #include <spdlog/spdlog.h>
 
@@ -9,6 +10,8 @@
 #include "coopnav/io/results.hpp"
 #include "coopnav/process/team_source.hpp"
 #include "coopnav/process/process.hpp"
+#include "coopnav/protocol/algorithm.hpp"
+#include "coopnav/protocol/fusion_center_node.hpp"
 #include "coopnav/protocol/team_runner.hpp"
 
 using namespace coopnav;
@@ -30,10 +33,12 @@ int main(int argc, char** argv) {
   std::string out_dir = "runs/center", log_level = "info";
   process::SourceOptions source_options;
   long joint_every = 10;
+  std::string algorithm_name = "centralized";
   double stall_timeout = 60.0, startup_timeout = 30.0;
   process::DdsCliOptions dds;
   process::add_source_options(app, source_options);
   app.add_option("--out", out_dir, "run directory (the center writes RUN/fusion_center/)");
+  app.add_option("--algorithm", algorithm_name, "the team's algorithm: centralized, or cec_vio (its centre)");
   app.add_option("--joint-every", joint_every, "publish the joint estimate every this many steps (0: never)");
   app.add_option("--stall-timeout", stall_timeout, "give up when no step completes for this many seconds");
   app.add_option("--startup-timeout", startup_timeout, "an agent never discovered within this many seconds is lost");
@@ -47,17 +52,21 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   const auto wall_start = Clock::now();
   try {
-    const auto source = process::load_team_source(source_options);
+    auto source = process::load_team_source(source_options);
     auto team = source.input.team;
     team.incarnation = process::next_incarnation(dir);
     transport::DdsBus bus(process::dds_config(dds, 0, process::kFusionCenterName));
     transport::MessageValidator validator(source.input.description);
     validator.set_current_step(0);  // from the start, a message far from our step is refused
-    protocol::FusionCenterNode center(team, source.input.robots, 0, 0.0, bus, validator, joint_every);
+    const auto algorithm = protocol::algorithm_from_string(algorithm_name);
+    source.input.team = team;
+    const auto node = protocol::make_center_node(algorithm, {source.input, 0, 0.0, bus, validator, joint_every});
+    protocol::CenterNode& center = *node;
+    const auto* planar = dynamic_cast<const protocol::FusionCenterNode*>(node.get());
     std::map<std::string, int> watched;
     for (int id : source.robot_ids()) watched[process::agent_participant_name(id)] = id;
     process::PeerMonitor monitor(bus, watched, std::chrono::milliseconds(long(startup_timeout * 1000)));
-    spdlog::info("fusion center: {} robots, {}", source.robot_ids().size(), source.name);
+    spdlog::info("fusion center: {} robots, {}, {}", source.robot_ids().size(), source.name, algorithm.name());
 
     long last_step = center.step();
     auto progress = Clock::now();
@@ -80,8 +89,9 @@ int main(int argc, char** argv) {
                            {"received_total",
                             {{"messages", s.total_received().messages}, {"bytes", s.total_received().bytes}}},
                            {"rejected_messages", validator.rejected_total()},
-                           {"gate_rejections", center.filter().gate_rejections()},
-                           {"gate_rejections_by_observer", gate_by_observer(center.filter())},
+                           {"gate_rejections", center.gate_rejections()},
+                           {"gate_rejections_by_observer",
+                            planar ? gate_by_observer(planar->filter()) : nlohmann::json::object()},
                            {"wall_time_s", std::chrono::duration<double>(Clock::now() - wall_start).count()}});
     spdlog::info("fusion center: finished at step {}", center.step());
     process::bound_teardown(std::chrono::seconds(10), 0);

@@ -17,5 +17,5 @@ coopnav_add_gtest(NAME test_cli_vio
   SOURCES test_cli_vio.cpp
   LIBS nlohmann_json::nlohmann_json
   LABELS cli multiprocess TIMEOUT 120)
-add_dependencies(test_cli_vio coopnav coopnav-agent)
+add_dependencies(test_cli_vio coopnav coopnav-agent coopnav-fusion-center)
 target_compile_definitions(test_cli_vio PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>")

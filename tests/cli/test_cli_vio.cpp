@@ -109,5 +109,45 @@ TEST(CliVio, BrokenScenarioIsRefusedWithFileLineAndKey) {
   }
   const auto r = run("mc " + scenario("vio_ci.yaml") + " --runs 1 --algorithms imdcl --no-plots");
   EXPECT_NE(r.status, 0);
-  EXPECT_NE(r.output.find("a VIO scenario runs 'msckf'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("'imdcl' is a planar algorithm; a VIO scenario runs one of: msckf, cec_vio"), std::string::npos) << r.output;
+}
+
+// CEC-VIO as processes: two coopnav-agent processes and the centre (coopnav-fusion-center --algorithm cec_vio)
+// over Fast DDS equal the same team in process (`coopnav mc`: the nodes on the in-process Bus, themselves equal to
+// the math called directly, test_cec_vio_nodes.cpp) to the last printed digit, and the traffic per image is what
+// the protocol sends: one FeatureFrame and one CecVioState per robot, one CecVioCorrection per robot back.
+TEST(CliVio, CecVioProcessesEqualTheInProcessTeam) {
+  COOPNAV_NEEDS_DATA(fs::exists(udel_gore()), "trajectory data absent: " << udel_gore().string());
+  const coopnav::test::TestDir mc_dir("cli_cec_mc"), pr_dir("cli_cec_run");
+  const fs::path &mc = mc_dir, &pr = pr_dir;
+  const auto a = run("mc " + scenario("vio_ci.yaml") + " --algorithms cec_vio --runs 1 --no-plots --save-run 0 --out " +
+                     mc.string());
+  ASSERT_EQ(a.status, 0) << a.output;
+  EXPECT_EQ(load(mc / "summary.json").at("algorithm"), "cec_vio");
+  const auto b = run("run " + scenario("vio_ci.yaml") + " --algorithms cec_vio --no-plots --out " + pr.string());
+  ASSERT_EQ(b.status, 0) << b.output;
+  const auto t = load(pr / "summary.json");
+  EXPECT_TRUE(t.at("ok").get<bool>());
+  EXPECT_EQ(t.at("processes").size(), 3u);  // two agents and the centre
+  std::size_t images = 0;
+  for (const char* id : {"1", "2"}) {
+    const auto mine = estimate_columns(pr / ("agent_" + std::string(id)) / "vio.csv");
+    const auto ref = estimate_columns(mc / "run_0" / ("agent_" + std::string(id)) / "vio.csv");
+    ASSERT_GT(mine.size(), 100u);
+    EXPECT_EQ(mine, ref) << "robot " << id << ": the processes differ from the in-process team";
+    images += mine.size();
+    const auto traffic = load(pr / ("agent_" + std::string(id)) / "traffic.json");
+    EXPECT_EQ(traffic.at("rejected_messages"), 0);
+  }
+  const auto centre = load(pr / "fusion_center" / "traffic.json");
+  EXPECT_EQ(centre.at("rejected_messages"), 0);
+  // Per robot and step: FeatureFrame + CecVioState in, CecVioCorrection out; and each robot's farewell Heartbeat.
+  const auto steps = centre.at("steps_completed").get<std::size_t>();
+  EXPECT_EQ(steps, images / 2);
+  EXPECT_EQ(centre.at("received_total").at("messages").get<std::size_t>(), 2 * 2 * steps + 2);
+  EXPECT_EQ(centre.at("sent_total").at("messages").get<std::size_t>(), 2 * steps);
+  std::printf("[figure] cec_vio over DDS: %zu robot-images equal in process; centre received %.1f kB and sent %.1f kB "
+              "per robot per image\n",
+              images, centre.at("received_total").at("bytes").get<double>() / 1e3 / static_cast<double>(images),
+              centre.at("sent_total").at("bytes").get<double>() / 1e3 / static_cast<double>(images));
 }

@@ -6,3 +6,6 @@ coopnav_add_gtest(NAME test_fault_plans SOURCES test_fault_plans.cpp
 add_dependencies(test_fault_plans coopnav coopnav-agent coopnav-fusion-center)
 target_compile_definitions(test_fault_plans PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>")
 coopnav_add_gtest(NAME test_process_unit SOURCES test_process_unit.cpp LIBS coopnav_process LABELS cli)
+coopnav_add_gtest(NAME test_vio_processes SOURCES test_vio_processes.cpp
+  LIBS coopnav_process coopnav_protocol coopnav_io coopnav_vio_sim LABELS dds multiprocess faults TIMEOUT 200 LOCK dds)
+add_dependencies(test_vio_processes coopnav-agent coopnav-fusion-center)

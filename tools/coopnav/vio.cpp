@@ -21,6 +21,7 @@
 #include "coopnav/io/results.hpp"
 #include "coopnav/io/vio_scenario.hpp"
 #include "coopnav/process/launcher.hpp"
+#include "coopnav/protocol/algorithm.hpp"
 #include "coopnav/vio_sim/evaluation.hpp"
 #include "coopnav/vio_sim/team.hpp"
 #include "progress.hpp"
@@ -32,12 +33,17 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-void check_algorithms(const std::string& list) {
-  if (list.empty() || list == "msckf") return;
-  throw std::invalid_argument("--algorithms: a VIO scenario runs 'msckf' (independent MSCKF per robot, the paper's "
-                              "OpenVINS baseline); CEC-VIO runs in process only so far (bench/cec_vio_accuracy, docs/cooperative_vio.md), "
-                              "DISC-VIO not yet; got '" +
-                              list + "'");
+/// The one visual-inertial algorithm of --algorithms (default msckf, the independent filter).
+protocol::Algorithm vio_algorithm(const std::string& list) {
+  if (list.empty()) return protocol::algorithm("msckf");
+  std::string valid;
+  for (const auto& a : protocol::all_algorithms(protocol::Sensors::VisualInertial)) valid += (valid.empty() ? "" : ", ") + a.name();
+  if (list.find(',') != std::string::npos)
+    throw std::invalid_argument("--algorithms: a VIO scenario runs one algorithm at a time (" + valid + "); got '" + list + "'");
+  const auto a = protocol::algorithm_from_string(list);
+  if (a.sensors() != protocol::Sensors::VisualInertial)
+    throw std::invalid_argument("--algorithms: '" + list + "' is a planar algorithm; a VIO scenario runs one of: " + valid);
+  return a;
 }
 
 struct RobotOutcome {
@@ -57,12 +63,12 @@ void write_robot_files(const fs::path& run_dir, int id, const vio_sim::RunResult
   vio_sim::write_records_csv(dir / "vio.csv", r.records);
 }
 
-RunOutcome run_once(const io::VioScenario& s, std::uint64_t run, const fs::path& save_dir) {
+RunOutcome run_once(const io::VioScenario& s, std::uint64_t run, const fs::path& save_dir, protocol::Algorithm algorithm) {
   auto t0 = Clock::now();
   const vio_sim::VioTeam team = vio_sim::make_team(s, run);
   const double sim_s = std::chrono::duration<double>(Clock::now() - t0).count() / static_cast<double>(team.sims.size());
   t0 = Clock::now();
-  auto results = vio_sim::run_team(team);  // the team runner, one msckf node per robot
+  auto results = vio_sim::run_team(team, algorithm.name());  // the team runner, one node per robot (+ a centre)
   const double run_s = std::chrono::duration<double>(Clock::now() - t0).count() / static_cast<double>(team.sims.size());
   RunOutcome out;
   for (std::size_t i = 0; i < team.sims.size(); ++i) {
@@ -96,18 +102,19 @@ void print_table(const nlohmann::json& summary) {
 
 void finish(const fs::path& out, nlohmann::json& summary, const vio_sim::VioMonteCarlo& mc, bool plots) {
   for (int id : mc.robots()) summary["robots"][std::to_string(id)] = mc.summary(id);
-  summary["timeseries"] = "timeseries_msckf.csv";
-  mc.write_timeseries(out / "timeseries_msckf.csv");
+  const std::string series = "timeseries_" + summary.at("algorithm").get<std::string>() + ".csv";
+  summary["timeseries"] = series;
+  mc.write_timeseries(out / series);
   io::write_json_atomic(out / "summary.json", summary);
   print_table(summary);
   if (plots) plot_and_list(out, "plot_vio.py", summary);
   std::printf("results in %s\n", out.string().c_str());
 }
 
-nlohmann::json summary_head(const io::VioScenario& s, const char* tool) {
+nlohmann::json summary_head(const io::VioScenario& s, const char* tool, protocol::Algorithm algorithm) {
   nlohmann::json j;
   j["type"] = "vio";
-  j["algorithm"] = "msckf";
+  j["algorithm"] = algorithm.name();
   j["scenario"] = io::to_json(s);
   j["metadata"] = {{"tool", tool},
                    {"created_utc", utc_stamp("%Y-%m-%dT%H:%M:%SZ")},
@@ -123,7 +130,7 @@ nlohmann::json summary_head(const io::VioScenario& s, const char* tool) {
 }  // namespace
 
 void run_vio_mc(const McOptions& o) {
-  check_algorithms(o.algorithms);
+  const auto algorithm = vio_algorithm(o.algorithms);
   if (o.runs < 1) throw std::invalid_argument("--runs must be >= 1");
   if (o.save_run >= o.runs) throw std::invalid_argument("--save-run must be < --runs");
   io::VioScenario s = io::load_vio_scenario(o.scenario);
@@ -148,7 +155,7 @@ void run_vio_mc(const McOptions& o) {
       [&](std::size_t i) {
         const std::uint64_t run = o.seed_offset + i;
         const fs::path save = static_cast<int>(i) == o.save_run ? out / ("run_" + std::to_string(run)) : fs::path();
-        return run_once(s, run, save);
+        return run_once(s, run, save, algorithm);
       },
       [&](std::size_t, const RunOutcome& r) {
         for (const auto& [id, ro] : r) mc.add(id, ro.result, ro.seconds);
@@ -156,7 +163,7 @@ void run_vio_mc(const McOptions& o) {
       [&](std::size_t i) { return "run " + std::to_string(o.seed_offset + i); },
       [&] { progress.tick(); });
   progress.finish();
-  nlohmann::json summary = summary_head(s, "coopnav mc");
+  nlohmann::json summary = summary_head(s, "coopnav mc", algorithm);
   summary["runs"] = o.runs;
   summary["seed_offset"] = o.seed_offset;
   summary["jobs"] = jobs;
@@ -165,7 +172,7 @@ void run_vio_mc(const McOptions& o) {
 }
 
 void run_vio_processes(const VioRunOptions& o) {
-  check_algorithms(o.algorithms);
+  const auto algorithm = vio_algorithm(o.algorithms);
   const io::VioScenario s = io::load_vio_scenario(o.scenario);
   const fs::path out = o.out.empty() ? fs::path("runs") / ("run_" + s.name + "_" + utc_stamp("%Y%m%d-%H%M%S")) : fs::path(o.out);
   fs::remove_all(out);
@@ -177,7 +184,8 @@ void run_vio_processes(const VioRunOptions& o) {
   process::LaunchSpec spec;
   spec.bin_dir = process::executable_dir();
   spec.scenario = fs::absolute(o.scenario);
-  spec.algorithm = "msckf";
+  spec.algorithm = algorithm.name();
+  spec.fusion_center = protocol::needs_fusion_center(algorithm);
   spec.robots = s.robot_ids();
   spec.out_dir = out;
   spec.qos = o.qos;
@@ -186,8 +194,8 @@ void run_vio_processes(const VioRunOptions& o) {
   spec.pace = o.pace;
   spec.log_level = o.log_level;
   spec.timeout = std::chrono::seconds(o.timeout_s);
-  spdlog::info("run: VIO scenario '{}', {} agent processes (independent MSCKF each), {} frames", s.name,
-               spec.robots.size(), frames);
+  spdlog::info("run: VIO scenario '{}', {} agent processes ({}){}, {} frames", s.name, spec.robots.size(),
+               algorithm.name(), spec.fusion_center ? " and the centre (fusion-center process)" : "", frames);
   Progress progress(static_cast<std::size_t>(std::max(1L, frames)));
   long shown = 0;
   const auto result = process::launch_team(spec, frames, [&](long k, long) {
@@ -196,7 +204,7 @@ void run_vio_processes(const VioRunOptions& o) {
   for (; shown < frames; ++shown) progress.tick();
   progress.finish();
   vio_sim::VioMonteCarlo mc(s.rpe_segments);
-  nlohmann::json summary = summary_head(s, "coopnav run");
+  nlohmann::json summary = summary_head(s, "coopnav run", algorithm);
   summary["runs"] = 1;
   summary["run"] = o.run;
   summary["wall_time_s"] = result.wall_s;

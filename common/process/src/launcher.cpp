@@ -179,6 +179,7 @@ LaunchResult launch_team(const LaunchSpec& spec, long total_steps, const Progres
     std::vector<std::string> a = spec.center_prefix;
     a.push_back((spec.bin_dir / "coopnav-fusion-center").string());
     common_args(a);
+    if (!spec.algorithm.empty()) a.insert(a.end(), {"--algorithm", spec.algorithm});
     a.insert(a.end(), spec.center_args.begin(), spec.center_args.end());
     Child c;
     c.name = "fusion_center";

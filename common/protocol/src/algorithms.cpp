@@ -21,7 +21,7 @@ const std::vector<AlgorithmSpec>& algorithm_registry() {
       {"naive", {}, "EKF that ignores the cross-covariances (one object, in process only)", false, nullptr,
        &run_naive_in_process},
       {"ci", {}, "covariance-intersection DCL (Carrillo-Arce et al. 2013)", false, &make_ci_node, nullptr},
-      {"msckf", {}, "each robot its own MSCKF VIO, no messages (Zhu et al.'s OpenVINS baseline)", false,
+      {"msckf", {"independent"}, "each robot its own MSCKF VIO, no messages (Zhu et al.'s OpenVINS baseline)", false,
        &make_msckf_node, nullptr, Sensors::VisualInertial, true},
       {"cec_vio", {}, "CEC-VIO (Zhu et al. Sec. III): centralized-equivalent cooperative VIO, the update at a centre",
        true, &make_cec_vio_node, nullptr, Sensors::VisualInertial, false, &make_cec_vio_centre_node},

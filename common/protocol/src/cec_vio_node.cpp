@@ -145,9 +145,14 @@ void CecVioNode::peer_lost(int id) {
   if (id != static_cast<int>(team_.fusion_center_id) || fallback_) return;
   spdlog::warn("robot {}: CEC-VIO centre lost at step {}; continuing as an independent MSCKF from its last state", id_,
                step_);
-  if (waiting_) {  // this step's image was cloned but not used: keep its clone, finish the step alone
+  if (waiting_) {  // this step's image was cloned but no update came: keep its clone, finish the step alone
     while (static_cast<int>(state_.clones.size()) > start_.options.max_clones) {
       vio::cec_marginalize_oldest_clone(state_, factors_);
+    }
+    if (imaged_) {
+      vio::FrameResult r;
+      r.t_propagation_ms = ms_propagation_;
+      last_ = r;
     }
     waiting_ = false;
   }

@@ -1,0 +1,66 @@
+// Cooperative VIO as processes under a fault: the CEC-VIO centre (coopnav-fusion-center --algorithm cec_vio) is
+// SIGKILLed mid-run. Every robot must finish its run, say in its log that the centre is lost, have equalled the
+// in-process team (vio_sim::run_team "cec_vio") up to the kill, and go on from there as an independent MSCKF from its
+// last state: its estimates then leave the cooperative ones but stay consistent with the truth.
+#include "process_test_support.hpp"
+
+#include "../support/test_data.hpp"
+#include "coopnav/io/vio_scenario.hpp"
+#include "coopnav/vio_sim/evaluation.hpp"
+#include "coopnav/vio_sim/team.hpp"
+
+using namespace coopnav;
+
+TEST(VioProcessFaults, CecVioCentreKilledRobotsGoOnAsIndependentFilters) {
+  const auto traj = test::data_root() / "trajectories" / "udel_gore.txt";
+  COOPNAV_NEEDS_DATA(std::filesystem::exists(traj), "trajectory data absent: " << traj.string());
+  const test::TestDir out_dir("mp_cec_centre_kill");
+  const std::filesystem::path& out = out_dir;
+  process::LaunchSpec spec;
+  spec.bin_dir = std::string(COOPNAV_BINARY_DIR) + "/bin";
+  spec.scenario = test::scenario_path("vio_ci.yaml");
+  spec.algorithm = "cec_vio";
+  spec.robots = {1, 2};
+  spec.fusion_center = true;
+  spec.out_dir = out;
+  spec.domain = test::private_domain(41);
+  spec.log_level = "info";
+  spec.timeout = std::chrono::seconds(120);
+  spec.kill_center = true;
+  spec.kill_at_step = 60;
+  const auto team = vio_sim::make_team(io::load_vio_scenario(spec.scenario), 0);
+  const long frames = static_cast<long>(team.sims.front().frames().size());
+  const auto result = process::launch_team(spec, frames);
+  ASSERT_TRUE(result.ok()) << test::failure_report(result, out);
+  const auto reference = vio_sim::run_team(team, "cec_vio");
+  for (std::size_t i = 0; i < team.members.size(); ++i) {
+    const int id = team.members[i].id;
+    const auto dir = out / ("agent_" + std::to_string(id));
+    const auto rows = vio_sim::read_records_csv(dir / "vio.csv");
+    const auto& ref = reference[i].records;
+    ASSERT_EQ(rows.size(), ref.size()) << "robot " << id << " did not finish its run";
+    std::size_t first_alone = rows.size();
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      if (rows[k].p_est != ref[k].p_est || rows[k].q_est.coeffs() != ref[k].q_est.coeffs()) {
+        first_alone = k;
+        break;
+      }
+    }
+    EXPECT_GE(first_alone, 55u) << "robot " << id << ": differed from the team before the kill";
+    ASSERT_LT(first_alone, rows.size()) << "robot " << id << ": the kill changed nothing";
+    double nees = 0, worst = 0;
+    for (std::size_t k = first_alone; k < rows.size(); ++k) {
+      nees += rows[k].nees_pos;
+      worst = std::max(worst, rows[k].pos_err_m);
+    }
+    nees /= static_cast<double>(rows.size() - first_alone);
+    EXPECT_LT(worst, 0.5) << "robot " << id;
+    EXPECT_LT(nees, 3 * 3.0) << "robot " << id << ": alone, its 3-dof position NEES should stay near 3";
+    std::ifstream log(dir / "agent.log");
+    const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("CEC-VIO centre lost"), std::string::npos) << "robot " << id;
+    std::printf("[figure] CEC-VIO centre SIGKILLed at step 60: robot %d alone from image %zu of %zu, worst position "
+                "error after %.3f m, mean position NEES %.2f\n",
+                id, first_alone, rows.size(), worst, nees);
+  }
+}
