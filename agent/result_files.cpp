@@ -41,7 +41,7 @@ public:
     std::filesystem::create_directories(dir_);
     estimate_ = std::make_unique<io::TumWriter>(dir_ / "estimate.tum");
     truth_ = std::make_unique<io::TumWriter>(dir_ / "truth.tum");
-    state_ = std::make_unique<io::StateCsvWriter>(dir_ / "state.csv", 15);
+    state_ = std::make_unique<io::StateCsvWriter>(dir_ / "state.csv", vio::State::kImuSize);
   }
   void start(const protocol::AgentNode&) override {}
   void record(const protocol::AgentNode& node) override {

@@ -164,8 +164,13 @@ TEST(AlgorithmRegistry, NamesAliasesAndPropertiesComeFromTheRegistrationLines) {
     EXPECT_EQ(a.sensors(), Sensors::VisualInertial);
     EXPECT_FALSE(names.count(a.name())) << a.name() << " listed as both planar and visual-inertial";
   }
-  EXPECT_EQ(vio_names, (std::set<std::string>{"msckf"}));
+  EXPECT_EQ(vio_names, (std::set<std::string>{"msckf", "cec_vio"}));
   EXPECT_TRUE(algorithm("msckf").standalone());
+  EXPECT_EQ(algorithm("independent"), algorithm("msckf"));
+  EXPECT_TRUE(algorithm("cec_vio").needs_fusion_center());
+  EXPECT_FALSE(algorithm("cec_vio").standalone());
+  // Every algorithm with a centre makes one through the registry; the others have none.
+  for (const auto& a : algorithm_registry()) EXPECT_EQ(a.needs_fusion_center, a.make_center != nullptr) << a.name;
   EXPECT_TRUE(algorithm("dead_reckoning").standalone());
   EXPECT_FALSE(algorithm("imdcl").standalone());
   EXPECT_TRUE(algorithm("centralized").needs_fusion_center());

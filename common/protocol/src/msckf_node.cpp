@@ -12,11 +12,11 @@ StepEstimate imu_estimate(const vio::State& s, long step) {
   StepEstimate e;
   e.step = step;
   e.t = s.time;
-  e.x.resize(15);
+  e.x.resize(vio::State::kImuSize);
   // R_G_I as a rotation vector (Hamilton, as in TUM files); the error state's order otherwise.
   const Eigen::AngleAxisd aa(Eigen::Quaterniond(vio::jpl_to_rot(s.imu.q_I_G).transpose()));
   e.x << aa.angle() * aa.axis(), s.imu.p_G_I, s.imu.v_G_I, s.imu.b_g, s.imu.b_a;
-  e.P = s.P.topLeftCorner<15, 15>();
+  e.P = s.P.topLeftCorner<vio::State::kImuSize, vio::State::kImuSize>();
   return e;
 }
 

@@ -102,8 +102,8 @@ RunResult run_vio(const VioSimulator& sim, const VioOptions& options, const Stat
   in.robots.push_back({id, nullptr, e0.x, e0.P});
   in.vio_robots.emplace(id, data::VioRobot{id, initial, options});
   in.frames[id] = visual_inertial_frames(sim);
-  in.team.members.push_back({id, 15});
-  in.description.state_dims[static_cast<std::uint32_t>(id)] = 15;
+  in.team.members.push_back({id, vio::State::kImuSize});
+  in.description.state_dims[static_cast<std::uint32_t>(id)] = vio::State::kImuSize;
   const FrameEvaluator evaluate(sim);
   std::vector<RunRecord> records;
   State final_state = initial;

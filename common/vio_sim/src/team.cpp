@@ -118,8 +118,8 @@ data::RunInput run_input(const VioTeam& team, std::optional<int> only_robot) {
     const auto e0 = protocol::imu_estimate(m.initial, 0);
     in.robots.push_back({m.id, nullptr, e0.x, e0.P});
     in.vio_robots.emplace(m.id, data::VioRobot{m.id, m.initial, team.options});
-    in.team.members.push_back({m.id, 15});
-    in.description.state_dims[static_cast<std::uint32_t>(m.id)] = 15;
+    in.team.members.push_back({m.id, vio::State::kImuSize});
+    in.description.state_dims[static_cast<std::uint32_t>(m.id)] = vio::State::kImuSize;
     const auto frames = team.sims[i].frames().size();
     if (frames < longest) in.leave_step[m.id] = static_cast<long>(frames) + 1;
     if (!only_robot || *only_robot == m.id) in.frames[m.id] = visual_inertial_frames(team.sims[i]);
