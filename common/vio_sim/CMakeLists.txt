@@ -7,6 +7,7 @@ add_library(coopnav_vio_sim
   src/run.cpp
   src/team.cpp
   src/cec_run.cpp
+  src/disc_run.cpp
   src/evaluation.cpp)
 target_include_directories(coopnav_vio_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coopnav_vio_sim PUBLIC coopnav_vio coopnav_data coopnav_protocol coopnav_io coopnav_eval coopnav_models Eigen3::Eigen)

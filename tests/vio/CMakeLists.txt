@@ -16,3 +16,4 @@ coopnav_add_gtest(NAME test_vio_runner SOURCES test_vio_runner.cpp LIBS coopnav_
   TIMEOUT 120)
 coopnav_add_gtest(NAME test_cec_vio SOURCES test_cec_vio.cpp LIBS coopnav_vio coopnav_models TIMEOUT 120)
 coopnav_add_gtest(NAME test_cec_vio_team SOURCES test_cec_vio_team.cpp LIBS coopnav_vio_sim coopnav_io TIMEOUT 300)
+coopnav_add_gtest(NAME test_disc_vio SOURCES test_disc_vio.cpp LIBS coopnav_vio_sim coopnav_io coopnav_models TIMEOUT 120)

@@ -15,6 +15,7 @@
 #include "coopnav/data/run_input.hpp"
 
 #include "coopnav/io/vio_scenario.hpp"
+#include "coopnav/vio/disc_vio.hpp"
 #include "coopnav/vio/vio_estimator.hpp"
 #include "coopnav/vio_sim/run.hpp"
 #include "coopnav/vio_sim/vio_simulator.hpp"
@@ -57,5 +58,49 @@ std::vector<RunResult> run_team(const VioTeam& team, const std::string& algorith
 /// messages yet. Per robot, in the order of team.members; a record's ms_update is the centre's update time divided
 /// by the robots imaging in that step, features_used the team's count.
 std::vector<RunResult> run_cec_team(const VioTeam& team);
+
+/// Who talks to whom at an image (symmetric links).
+enum class CommGraph {
+  kAllToAll,
+  kRing,   ///< ids in ascending order, each robot linked to the previous and the next (cyclic); N <= 3: all-to-all
+  kRange,  ///< robots whose true positions at that image are at most range_m apart
+  kNone,   ///< no links: every robot is the independent MSCKF
+};
+
+struct DiscTeamOptions {
+  vio::CiOptions ci;  ///< the CI weights (26); the MSCKF settings come from the team's options
+  vio::CiSchedule schedule = vio::CiSchedule::kPerFeature;
+  CommGraph graph = CommGraph::kAllToAll;
+  double range_m = 5.0;  ///< kRange
+};
+
+/// What one robot did over a DISC-VIO run.
+struct DiscRobotStats {
+  int id = 0;
+  vio::DiscStats totals;  ///< the sums of its DiscUpdater::update statistics over the run (omega_i_sum too)
+  long skipped_absent = 0;        ///< neighbours in N_f that had left or had no image at that step
+  long skipped_out_of_range = 0;  ///< neighbours in N_f without a link at that step
+  long skipped_no_clone = 0;      ///< neighbours in N_f that hold no clone of the feature's observations any more
+  long replies_sent = 0;           ///< one per neighbour and image at most
+  long links = 0;  ///< Σ over its images of its neighbours at that image
+  long frames = 0;
+};
+
+/// DISC-VIO (Zhu et al., Sec. IV) over the team in this process, the estimation math only (vio/disc_vio.hpp); no Bus
+/// yet. Every robot keeps its own state, propagator and feature tracks. Per image: every robot propagates and clones
+/// (the rules of run_cec_team); each robot receives its linked neighbours' observations (id, pixel) of that image
+/// and stores them by feature id; each robot's tracks that are lost or reach the window (the independent filter's
+/// rules) are common if a neighbour's observation of that id is stored, else independent; for a common one the
+/// neighbours that observed it answer with make_neighbour_reply from their state after this image's propagation
+/// and cloning and before any of this image's updates (every reply of an image is made before any robot updates,
+/// so the result does not depend on the order the robots are processed in); a neighbour that has left, has no
+/// link now or holds no clone of its observations is skipped. The stored observations of a feature are used once.
+/// Then every robot's DiscUpdater::update, then marginalization. A record's ms_update is the robot's update plus
+/// the replies it made. Per robot, in the order of team.members; `stats` (optional) gets the same order.
+std::vector<RunResult> run_disc_team(const VioTeam& team, const DiscTeamOptions& options = {},
+                                     std::vector<DiscRobotStats>* stats = nullptr);
+
+/// a += b, field by field.
+void accumulate(vio::DiscStats& a, const vio::DiscStats& b);
 
 }  // namespace coopnav::vio_sim
