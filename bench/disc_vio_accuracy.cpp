@@ -62,7 +62,13 @@ int main(int argc, char** argv) {
     const double da = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::vector<vio_sim::DiscRobotStats> st;
     t0 = std::chrono::steady_clock::now();
-    const auto b = vio_sim::run_disc_team(team, opt, &st);
+    std::vector<vio_sim::RunResult> b;
+    try {
+      b = vio_sim::run_disc_team(team, opt, &st);
+    } catch (const std::runtime_error& e) {
+      std::printf("run %d: %s\n", r, e.what());
+      return 1;
+    }
     const double db = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     t_ind += da;
     t_disc += db;

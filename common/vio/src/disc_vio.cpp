@@ -309,12 +309,14 @@ CiUpdate ci_update(const Eigen::MatrixXd& P_i, const CiSystem& system, const CiW
   const Eigen::LLT<Eigen::MatrixXd> llt(S);
   if (llt.info() != Eigen::Success) throw std::runtime_error("DISC-VIO CI update: S of (29) is not positive definite");
   CiUpdate u;
-  const Eigen::MatrixXd Kt = llt.solve(PHt.transpose());  // S^-1 H̄'_i P_i
-  u.dx_i = (Kt.transpose() * system.r) / w.omega_i;       // (27)
-  u.P_i = P_i / w.omega_i;
-  u.P_i.noalias() -= (PHt * Kt) / (w.omega_i * w.omega_i);  // (28)
-  u.P_i = 0.5 * (u.P_i + u.P_i.transpose()).eval();
-  u.mahalanobis2 = system.r.dot(llt.solve(system.r));
+  // With S = L L^T and W = L^-1 H̄'_i P_i:  P_i H̄'_i^T S^-1 r' = W^T L^-1 r',  P_i H̄'_i^T S^-1 H̄'_i P_i = W^T W.
+  const Eigen::MatrixXd W = llt.matrixL().solve(PHt.transpose());
+  const Eigen::VectorXd v = llt.matrixL().solve(system.r);
+  u.dx_i = (W.transpose() * v) / w.omega_i;  // (27)
+  u.P_i = P_i / w.omega_i;                   // (28), as a symmetric rank-m downdate
+  u.P_i.selfadjointView<Eigen::Lower>().rankUpdate(W.transpose(), -1.0 / (w.omega_i * w.omega_i));
+  u.P_i.triangularView<Eigen::StrictlyUpper>() = u.P_i.transpose();
+  u.mahalanobis2 = v.squaredNorm();
   u.S = std::move(S);
   u.weights = w;
   return u;
@@ -628,19 +630,20 @@ DiscStats DiscUpdater::update(State& state, const std::vector<FeatureTrack>& ind
       ++st.common_rejected_triangulation;
       continue;
     }
-    FeatureSplit own = split_feature_system(std::move(H_f), std::move(H_x), std::move(r));  // (21)
+    // (21) over the columns the feature touches (the rotations act on rows: the other columns stay zero).
     FeatureCi f;
     f.vars_i = touched_variables(state, tr);
-    std::vector<TopSystem> tops{{own.r_top, gather_columns(own.H_x_top, f.vars_i), own.H_f_top}};
+    FeatureSplit own = split_feature_system(std::move(H_f), gather_columns(H_x, f.vars_i), std::move(r));
+    std::vector<TopSystem> tops{{own.r_top, own.H_x_top, own.H_f_top}};
     bool ok = true;
     for (const auto& [l, t] : theirs) {  // (22), (23): the neighbours' tops
       if (!(ok = feature_linear_system(views[l], *t, *p_f, *lin, mo.use_fej, r, H_x, H_f, 1))) break;
-      FeatureSplit s = split_feature_system(std::move(H_f), std::move(H_x), std::move(r));
       FeatureCi::Term term;
       term.reply = l;
       const auto in_view = touched_variables(views[l], *t);
       term.vars = touched_variables(views[l], *t, State::kImuSize);  // the same, in the reply's P
-      tops.push_back({s.r_top, gather_columns(s.H_x_top, in_view), s.H_f_top});
+      FeatureSplit s = split_feature_system(std::move(H_f), gather_columns(H_x, in_view), std::move(r));
+      tops.push_back({s.r_top, s.H_x_top, s.H_f_top});
       f.terms.push_back(std::move(term));
     }
     if (!ok) {
@@ -649,9 +652,14 @@ DiscStats DiscUpdater::update(State& state, const std::vector<FeatureTrack>& ind
     }
     // The bottom of (21): robot i alone, into the EKF update with the independent features.
     if (own.r_bottom.size() > 0) {
-      if (passes_gate(state, own.H_x_bottom, own.r_bottom, sigma2, mo)) {
+      Eigen::MatrixXd S = own.H_x_bottom * sub_covariance(state.P, f.vars_i) * own.H_x_bottom.transpose();
+      S.diagonal().array() += sigma2;
+      if (below_threshold(own.r_bottom.dot(S.llt().solve(own.r_bottom)), own.r_bottom.size(), mo)) {
         ++st.bottom_used;
-        push_rows(std::move(own.H_x_bottom), std::move(own.r_bottom));
+        Eigen::MatrixXd H_full = Eigen::MatrixXd::Zero(own.r_bottom.size(), state.size());
+        for (int c = 0, v = 0; v < static_cast<int>(f.vars_i.size()); c += f.vars_i[v].size, ++v)
+          H_full.middleCols(f.vars_i[v].offset, f.vars_i[v].size) = own.H_x_bottom.middleCols(c, f.vars_i[v].size);
+        push_rows(std::move(H_full), std::move(own.r_bottom));
       } else {
         ++st.bottom_rejected_chi2;
       }
@@ -742,16 +750,25 @@ DiscStats DiscUpdater::update(State& state, const std::vector<FeatureTrack>& ind
       slot[l] = static_cast<int>(sys.neighbours.size());
       sys.neighbours.push_back({Eigen::MatrixXd::Zero(m, replies[l].P.rows()), replies[l].P});
     }
-    const int n = state.size();
-    sys.vars_i = {{0, n}};
-    sys.H_i = Eigen::MatrixXd::Zero(m, n);
+    // Robot i's columns: the union of the features' variables, in state order.
+    std::map<int, int> sizes;  // variable offset -> size
+    for (const FeatureCi* f : list)
+      for (const auto& v : f->vars_i) sizes.emplace(v.offset, v.size);
+    std::map<int, int> column;  // variable offset -> its first column in H_i
+    int d = 0;
+    for (const auto& [offset, size] : sizes) {
+      sys.vars_i.push_back({offset, size});
+      column[offset] = d;
+      d += size;
+    }
+    sys.H_i = Eigen::MatrixXd::Zero(m, d);
     sys.r.resize(m);
     for (std::size_t k = 0; k < list.size(); ++k) {
       const FeatureCi& f = *list[k];
       const Eigen::Index row = first_row[k], rk = f.r.size();
       sys.r.segment(row, rk) = f.r - f.H_i * gather_entries(applied, f.vars_i);
       for (int c = 0, v = 0; v < static_cast<int>(f.vars_i.size()); c += f.vars_i[v].size, ++v)
-        sys.H_i.block(row, f.vars_i[v].offset, rk, f.vars_i[v].size) = f.H_i.middleCols(c, f.vars_i[v].size);
+        sys.H_i.block(row, column.at(f.vars_i[v].offset), rk, f.vars_i[v].size) = f.H_i.middleCols(c, f.vars_i[v].size);
       for (const auto& t : f.terms) {
         auto& H = sys.neighbours[static_cast<std::size_t>(slot[t.reply])].H;
         for (int c = 0, v = 0; v < static_cast<int>(t.vars.size()); c += t.vars[v].size, ++v)

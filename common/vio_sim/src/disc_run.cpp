@@ -3,6 +3,8 @@
 #include <chrono>
 #include <map>
 #include <set>
+#include <stdexcept>
+#include <string>
 
 #include "coopnav/vio/disc_vio.hpp"
 #include "coopnav/vio/state_helper.hpp"
@@ -203,7 +205,13 @@ std::vector<RunResult> run_disc_team(const VioTeam& team, const DiscTeamOptions&
     for (std::size_t i : active) {
       auto& R = robots[i];
       auto t0 = Clock::now();
-      const vio::DiscStats ds = updaters[i].update(R.state, independent[i], common[i], replies[i]);
+      vio::DiscStats ds;
+      try {
+        ds = updaters[i].update(R.state, independent[i], common[i], replies[i]);
+      } catch (const std::runtime_error& e) {
+        throw std::runtime_error("DISC-VIO: robot " + std::to_string(R.id) + " at image " + std::to_string(k) + " (t " +
+                                 std::to_string(R.state.time) + " s): " + e.what());
+      }
       ms_update[i] += ms_since(t0);
       accumulate(stats[i].totals, ds);
       ++stats[i].frames;
