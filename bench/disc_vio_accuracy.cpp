@@ -112,19 +112,31 @@ int main(int argc, char** argv) {
               cp / R, co / so, cp / sp, ms_a / R, ms_b / R, ms_b / ms_a);
   std::printf("wall: independent %.1f s (team runner), disc_vio %.1f s (%.2fx; %d runs, this process, one thread)\n",
               t_ind, t_disc, t_disc / t_ind, runs);
-  std::printf("| robot | common in / used / gated / no rows | bottoms used / gated | CI updates per frame | mean L | "
+  std::printf("| robot | common in / used / gated / no rows / triangulation / S failed | bottoms used / gated | CI updates per frame | mean L | "
               "mean omega_i | replies received per frame | bytes per reply | skipped absent / out of range / no clone | "
               "links per frame |\n|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& [id, T] : totals) {
     const auto& t = T.totals;
     const double updates = std::max(1, t.ci_updates);
-    std::printf("| %d | %d / %d / %d / %d | %d / %d | %.2f | %.2f | %.4f | %.2f | %.0f | %ld / %ld / %ld | %.2f |\n", id,
-                t.common_in, t.common_used, t.common_rejected_chi2, t.common_no_rows, t.bottom_used,
+    std::printf("| %d | %d / %d / %d / %d / %d / %d | %d / %d | %.2f | %.2f | %.4f | %.2f | %.0f | %ld / %ld / %ld | %.2f |\n", id,
+                t.common_in, t.common_used, t.common_rejected_chi2, t.common_no_rows, t.common_rejected_triangulation,
+                t.common_failed, t.bottom_used,
                 t.bottom_rejected_chi2, t.ci_updates / std::max(1.0, static_cast<double>(T.frames)),
                 t.neighbour_terms / updates, t.omega_i_sum / updates,
                 static_cast<double>(t.replies) / std::max<long>(1, T.frames),
                 static_cast<double>(t.reply_bytes) / std::max(1, t.replies), T.skipped_absent, T.skipped_out_of_range,
                 T.skipped_no_clone, static_cast<double>(T.links) / std::max<long>(1, T.frames));
   }
+  std::printf("disc_vio update by phase, ms per robot and image: ");
+  double f = 0, a = 0, c = 0, e = 0, ci = 0;
+  for (const auto& [id, T] : totals) {
+    f += static_cast<double>(T.frames);
+    a += T.totals.ms_independent;
+    c += T.totals.ms_common;
+    e += T.totals.ms_ekf;
+    ci += T.totals.ms_ci;
+  }
+  std::printf("independent rows %.3f, common systems (20)-(25) %.3f, EKF %.3f, CI (26)-(29) %.3f\n", a / f, c / f, e / f,
+              ci / f);
   return 0;
 }

@@ -2,6 +2,7 @@
 
 #include <Eigen/Jacobi>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -11,6 +12,9 @@
 namespace coopnav::vio {
 
 namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 constexpr double kStampTolerance = 1e-7;  // as State::find_clone
 
@@ -23,17 +27,21 @@ std::string num(double v) {
 std::string dims(const Eigen::MatrixXd& M) { return std::to_string(M.rows()) + "x" + std::to_string(M.cols()); }
 
 /// The Givens rotations of nullspace_project_givens (updater_msckf.cpp), keeping every row: H_f zeroed below row 3.
+/// H_x is rotated in row-major storage (each rotation combines two contiguous rows): the same arithmetic per entry.
 void givens_zero_below_top(Eigen::MatrixXd& H_f, Eigen::MatrixXd& H_x, Eigen::VectorXd& r) {
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  RowMajor H = H_x;
   const Eigen::Index m = H_f.rows();
   for (Eigen::Index c = 0; c < H_f.cols(); ++c) {
     for (Eigen::Index i = m - 1; i > c; --i) {
       Eigen::JacobiRotation<double> G;
       G.makeGivens(H_f(i - 1, c), H_f(i, c));
       H_f.applyOnTheLeft(i - 1, i, G.adjoint());
-      H_x.applyOnTheLeft(i - 1, i, G.adjoint());
+      H.applyOnTheLeft(i - 1, i, G.adjoint());
       r.applyOnTheLeft(i - 1, i, G.adjoint());
     }
   }
+  H_x = H;
 }
 
 int total_size(const std::vector<StateVariable>& vars) {
@@ -64,27 +72,25 @@ Eigen::VectorXd gather_entries(const Eigen::VectorXd& x, const std::vector<State
   return out;
 }
 
-/// P_i[:, vars] H_i^T (n x m).
+/// P_i[:, vars] H_i^T (n x m): the columns gathered once, then one product.
 Eigen::MatrixXd covariance_times_jacobian_t(const Eigen::MatrixXd& P, const std::vector<StateVariable>& vars,
                                             const Eigen::MatrixXd& H) {
-  Eigen::MatrixXd PHt = Eigen::MatrixXd::Zero(P.rows(), H.rows());
-  int c = 0;
-  for (const auto& v : vars) {
-    PHt.noalias() += P.middleCols(v.offset, v.size) * H.middleCols(c, v.size).transpose();
-    c += v.size;
-  }
+  Eigen::MatrixXd PHt(P.rows(), H.rows());
+  PHt.noalias() = gather_columns(P, vars) * H.transpose();
   return PHt;
 }
 
 /// H_i P_i[vars, vars] H_i^T from PHt = P_i[:, vars] H_i^T.
 Eigen::MatrixXd jacobian_times(const Eigen::MatrixXd& H, const std::vector<StateVariable>& vars,
                                const Eigen::MatrixXd& PHt) {
-  Eigen::MatrixXd HPHt = Eigen::MatrixXd::Zero(H.rows(), PHt.cols());
+  Eigen::MatrixXd rows(total_size(vars), PHt.cols());
   int c = 0;
   for (const auto& v : vars) {
-    HPHt.noalias() += H.middleCols(c, v.size) * PHt.middleRows(v.offset, v.size);
+    rows.middleRows(c, v.size) = PHt.middleRows(v.offset, v.size);
     c += v.size;
   }
+  Eigen::MatrixXd HPHt(H.rows(), PHt.cols());
+  HPHt.noalias() = H * rows;
   return HPHt;
 }
 
@@ -591,7 +597,10 @@ DiscStats DiscUpdater::update(State& state, const std::vector<FeatureTrack>& ind
     push_rows(std::move(H_x), std::move(r));
     ++s.features_used;
   };
+  auto t0 = Clock::now();
   for (const auto& tr : independent) add_independent(tr);
+  st.ms_independent = ms_since(t0);
+  t0 = Clock::now();
 
   // The neighbours' geometry, once per reply; each feature's tracks in the replies.
   std::vector<State> views;
@@ -675,6 +684,8 @@ DiscStats DiscUpdater::update(State& state, const std::vector<FeatureTrack>& ind
     features.push_back(std::move(f));
   }
 
+  st.ms_common = ms_since(t0);  // (includes the independent rows of common features without a reply)
+  t0 = Clock::now();
   // One EKF update (19) of the independent features and the bottoms of (21).
   Eigen::VectorXd applied = Eigen::VectorXd::Zero(state.size());  // Δx_i since the linearization
   st.ekf_rows = rows;
@@ -690,6 +701,13 @@ DiscStats DiscUpdater::update(State& state, const std::vector<FeatureTrack>& ind
     compress_measurements(H, r);
     applied += ekf_update_with_correction(state, H, r, sigma2);
   }
+  st.ms_ekf = ms_since(t0);
+  t0 = Clock::now();
+  struct AddTime {  // the CI part's time, however it returns
+    double& ms;
+    Clock::time_point t0;
+    ~AddTime() { ms += ms_since(t0); }
+  } ci_time{st.ms_ci, t0};
 
   // A feature's (25) as a CI system: its residual corrected by −H̄'_i,x Δx_i, each neighbour's block of its reply.
   const auto feature_system = [&](const FeatureCi& f) {

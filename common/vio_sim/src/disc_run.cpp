@@ -79,6 +79,10 @@ void accumulate(vio::DiscStats& a, const vio::DiscStats& b) {
   a.omega_i_sum += b.omega_i_sum;
   a.reply_bytes += b.reply_bytes;
   a.replies += b.replies;
+  a.ms_independent += b.ms_independent;
+  a.ms_common += b.ms_common;
+  a.ms_ekf += b.ms_ekf;
+  a.ms_ci += b.ms_ci;
 }
 
 std::vector<RunResult> run_disc_team(const VioTeam& team, const DiscTeamOptions& options,

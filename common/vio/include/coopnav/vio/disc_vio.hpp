@@ -237,6 +237,9 @@ struct DiscStats {
   double omega_i_sum = 0.0;  ///< Σ ω_i over the CI updates applied
   std::size_t reply_bytes = 0;  ///< reply_wire_bytes of the replies received
   int replies = 0;
+  // Time by phase (wall clock, ms): the independent features' rows; the common features' systems (triangulation,
+  // (20)-(25)); the EKF update; the CI update(s).
+  double ms_independent = 0.0, ms_common = 0.0, ms_ekf = 0.0, ms_ci = 0.0;
 };
 
 /// Robot i's DISC-VIO update for one image.
