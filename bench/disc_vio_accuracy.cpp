@@ -3,7 +3,7 @@
 // and position (m), the ANEES of each with its 95 % bounds, DISC-VIO's ratio to the independent filter (the form of
 // Table II of Zhu et al.), the estimator's time per frame of both, and what DISC-VIO exchanged.
 // Usage: disc_vio_accuracy SCENARIO [--runs M] [--first R] [--graph all|ring|range|none] [--range METRES]
-//                          [--weights fixed|trace]
+//                          [--weights fixed|trace] [--schedule image|feature] [--duration S] [--neighbour-weight W]
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
@@ -26,7 +26,7 @@ double ms_per_frame(const nlohmann::json& s) {
 int main(int argc, char** argv) {
   using namespace coopnav;
   CLI::App app{"DISC-VIO vs the independent MSCKF on a VIO scenario (Zhu et al., ICRA 2021, Table II form)"};
-  std::string scenario, graph = "all", weights = "fixed", schedule = "feature";
+  std::string scenario, graph = "all", weights = "fixed", schedule = "image";
   int runs = 3, first = 0;
   double range = 5.0, duration = 0.0, neighbour_weight = 0.008;
   app.add_option("scenario", scenario, "VIO scenario YAML")->required();
@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
   app.add_option("--graph", graph, "communication graph")->check(CLI::IsMember({"all", "ring", "range", "none"}));
   app.add_option("--range", range, "radius of the range graph, m");
   app.add_option("--weights", weights, "CI weights (26)")->check(CLI::IsMember({"fixed", "trace"}));
-  app.add_option("--schedule", schedule, "one CI update per common feature (the paper) or per image")
+  app.add_option("--schedule", schedule, "one CI update per image (default) or per common feature (the paper; diverges on udel_gore)")
       ->check(CLI::IsMember({"feature", "image"}));
   app.add_option("--duration", duration, "simulated seconds (0: the scenario's)");
   app.add_option("--neighbour-weight", neighbour_weight, "fixed CI weight of each neighbour (paper: 0.008)");

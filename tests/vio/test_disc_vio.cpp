@@ -419,6 +419,7 @@ TEST(DiscVio, OneCommonFeatureGivesTheSameUpdatePerFeatureAndPerImageAndUsesItsB
   const auto reply = make_neighbour_reply(2, sc.j, sc.seen_j, ask);
   ASSERT_TRUE(reply);
   DiscOptions per_feature, per_image;
+  per_feature.schedule = CiSchedule::kPerFeature;
   per_image.schedule = CiSchedule::kPerImage;
   State a = sc.i, b = sc.i;
   const DiscStats sa = DiscUpdater(1, {1, 2}, per_feature).update(a, {}, sc.tracks_i, {*reply});
@@ -451,6 +452,7 @@ TEST(DiscVio, ManyCommonFeaturesOfAnImageAreOneCiUpdatePerImageAndOneReplyCarrie
   ASSERT_TRUE(reply);
   EXPECT_EQ(reply->clones.size(), 8u);  // every clone travels once for the 12 features
   DiscOptions per_feature, per_image;
+  per_feature.schedule = CiSchedule::kPerFeature;
   per_image.schedule = CiSchedule::kPerImage;
   State a = sc.i, b = sc.i;
   const DiscStats sa = DiscUpdater(1, {1, 2}, per_feature).update(a, {}, sc.tracks_i, {*reply});
@@ -499,6 +501,16 @@ TEST(DiscVioTeam, ThreeRobotsAreConservativeAndUseCommonFeaturesWithEitherSchedu
       }
     }
     const char* name = schedule == CiSchedule::kPerFeature ? "per feature" : "per image";
+    double pos_disc = 0.0, pos_ind = 0.0;
+    for (int id : disc.robots()) {
+      pos_disc += disc.summary(id)["pos_rmse_m"].get<double>();
+      pos_ind += ind.summary(id)["pos_rmse_m"].get<double>();
+    }
+    // One CI update per image (the default) already helps in 5 s (the paper's schedule needs longer to show it, or
+    // never does: docs/cooperative_vio.md).
+    if (schedule == CiSchedule::kPerImage) {
+      EXPECT_LT(pos_disc, pos_ind) << "the team's position RMSE, DISC-VIO vs independent";
+    }
     for (int id : disc.robots()) {
       const auto j = disc.summary(id), a = ind.summary(id);
       const double upper = j["anees_bounds"][1];

@@ -25,11 +25,12 @@
 // worse than the fixed weights (that point is a candidate), a local optimum in general ((28) is not convex in ω).
 //
 // Order of the updates at robot i and the residual correction (our choice; the paper does not say): first the one
-// EKF update (19) with the independent features and the bottoms of (21), then the CI updates of the common
-// features one after the other (paper: one CI per feature). Every system was linearized before any of these
-// updates, so before each CI update its residual is corrected by the first-order change of the state since the
-// linearization, r' ← r' − H̄'_i,x Δx_i, Δx_i the sum of every correction applied so far (the EKF's and the earlier
-// CI updates'; additive in the error state, exact in the linear model and to first order with the retraction).
+// EKF update (19) with the independent features and the bottoms of (21), then the CI update(s) of the common
+// features (see Schedule). Every system was linearized before any of these updates, so before each CI update its
+// residual is corrected by the first-order change of the state since the linearization, r' ← r' − H̄'_i,x Δx_i,
+// Δx_i the sum of every correction applied so far (the EKF's and the earlier CI updates'; additive in the error
+// state, exact in the linear model and to first order with the retraction; with FEJ H̄'_i,x is the Jacobian the
+// filter's linear model uses anyway).
 // The neighbours' errors have not changed (their replies are fixed snapshots). The gate and S use robot i's current
 // covariance. The noise of the tops is independent of the bottoms' (the rotation is orthogonal, n ~ N(0, σ² I)),
 // so using the bottom in the EKF first does not correlate it with n'.
@@ -41,11 +42,15 @@
 // block of that covariance its own observations touch. validate_reply rejects a malformed reply before any state
 // changes.
 //
-// Schedule (DiscOptions::schedule): the paper's one CI update per common feature, or all the common features of an
-// image in one CI update (their (25) stacked, neighbours the union of their N_f, one set of weights). With fixed
-// weights every CI update scales all of P_i by 1/ω_i, also in the directions no measurement reaches (global
-// position and yaw, unobservable in VIO); with ~10-20 common features per image the paper's schedule makes those
-// variances grow geometrically (docs/cooperative_vio.md has the figures).
+// Schedule (DiscOptions::schedule): the paper's one CI update per common feature (kPerFeature), or all the
+// common features of an image in one CI update (kPerImage, the default: their (25) stacked, the neighbours the union of
+// their N_f, one set of weights, each feature gated with its own rows of S). With fixed weights every CI update
+// scales all of P_i by 1/ω_i, also in the directions no measurement reaches (global position and yaw, unobservable
+// in VIO), and gets back at most the ω_j-weighted neighbours' information there: with the 10-20 common features
+// per image of three robots on one path, the paper's schedule makes those variances grow geometrically and the
+// filter diverges within a minute on udel_gore; one CI update per image stays bounded and conservative and gives
+// the paper's accuracy gains (docs/cooperative_vio.md has the figures). Both are (26)-(29) exactly; they differ
+// in how often the 1/ω_i inflation is paid.
 #pragma once
 
 #include <Eigen/Dense>
@@ -217,7 +222,7 @@ enum class CiSchedule {
 struct DiscOptions {
   MsckfOptions msckf;  ///< pixel noise, gate, FEJ, triangulation (the independent filter's settings)
   CiOptions ci;
-  CiSchedule schedule = CiSchedule::kPerFeature;
+  CiSchedule schedule = CiSchedule::kPerImage;  ///< see the file comment: the paper's kPerFeature diverges here
 };
 
 struct DiscStats {

@@ -69,7 +69,7 @@ enum class CommGraph {
 
 struct DiscTeamOptions {
   vio::CiOptions ci;  ///< the CI weights (26); the MSCKF settings come from the team's options
-  vio::CiSchedule schedule = vio::CiSchedule::kPerFeature;
+  vio::CiSchedule schedule = vio::CiSchedule::kPerImage;  ///< vio/disc_vio.hpp: the paper's kPerFeature diverges
   CommGraph graph = CommGraph::kAllToAll;
   double range_m = 5.0;  ///< kRange
 };
