@@ -54,6 +54,7 @@ int main(int argc, char** argv) {
   opt.ci.weighting = weights == "trace" ? vio::CiWeighting::kTraceOptimal : vio::CiWeighting::kFixed;
   vio_sim::VioMonteCarlo ind(s.rpe_segments), disc(s.rpe_segments);
   std::map<int, vio_sim::DiscRobotStats> totals;
+  std::map<int, double> sigma_ind, sigma_disc, sigma_ind_last, sigma_disc_last;  // sqrt(tr P_pp): mean, last frame
   double t_ind = 0, t_disc = 0;
   for (int r = first; r < first + runs; ++r) {
     const auto team = vio_sim::make_team(s, static_cast<std::uint64_t>(r));
@@ -75,6 +76,16 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < team.members.size(); ++i) {
       ind.add(team.members[i].id, a[i], da / team.members.size());
       disc.add(team.members[i].id, b[i], db / team.members.size());
+      const auto mean_sigma = [](const vio_sim::RunResult& x) {
+        double m = 0.0;
+        for (const auto& rec : x.records) m += rec.pos_sigma_m;
+        return x.records.empty() ? 0.0 : m / static_cast<double>(x.records.size());
+      };
+      const int id = team.members[i].id;
+      sigma_ind[id] += mean_sigma(a[i]) / runs;
+      sigma_disc[id] += mean_sigma(b[i]) / runs;
+      sigma_ind_last[id] += (a[i].records.empty() ? 0.0 : a[i].records.back().pos_sigma_m) / runs;
+      sigma_disc_last[id] += (b[i].records.empty() ? 0.0 : b[i].records.back().pos_sigma_m) / runs;
       auto& T = totals[st[i].id];
       T.id = st[i].id;
       vio_sim::accumulate(T.totals, st[i].totals);
@@ -127,6 +138,11 @@ int main(int argc, char** argv) {
                 static_cast<double>(t.reply_bytes) / std::max(1, t.replies), T.skipped_absent, T.skipped_out_of_range,
                 T.skipped_no_clone, static_cast<double>(T.links) / std::max<long>(1, T.frames));
   }
+  std::printf("position sigma sqrt(tr P_pp), m, mean over the run / last frame:");
+  for (const auto& [id, v] : sigma_ind)
+    std::printf(" robot %d independent %.3f / %.3f, disc_vio %.3f / %.3f;", id, v, sigma_ind_last[id], sigma_disc[id],
+                sigma_disc_last[id]);
+  std::printf("\n");
   std::printf("disc_vio update by phase, ms per robot and image: ");
   double f = 0, a = 0, c = 0, e = 0, ci = 0;
   for (const auto& [id, T] : totals) {

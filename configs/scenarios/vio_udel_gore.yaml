@@ -2,7 +2,8 @@
 # the Gore Hall dataset of the University of Delaware (240 m, three floors), robots 2 and 3 on copies with orientation and position offsets (our choice: the
 # paper does not give them). All parameters are Table I (the defaults; written out here for the reader).
 # `coopnav mc` / `coopnav run`: each robot its own MSCKF (the paper's "OpenVINS" baseline); CEC-VIO in process:
-# build/bin/cec_vio_accuracy configs/scenarios/vio_udel_gore.yaml (docs/cooperative_vio.md).
+# build/bin/cec_vio_accuracy configs/scenarios/vio_udel_gore.yaml; DISC-VIO: build/bin/disc_vio_accuracy
+# configs/scenarios/vio_udel_gore.yaml (docs/cooperative_vio.md).
 name: vio_udel_gore
 type: vio
 seed: 1
