@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
       sigma_disc_last[id] += (b[i].records.empty() ? 0.0 : b[i].records.back().pos_sigma_m) / runs;
       auto& T = totals[st[i].id];
       T.id = st[i].id;
-      vio_sim::accumulate(T.totals, st[i].totals);
+      vio_sim::add_disc_stats(T.totals, st[i].totals);
       T.skipped_absent += st[i].skipped_absent;
       T.skipped_out_of_range += st[i].skipped_out_of_range;
       T.skipped_no_clone += st[i].skipped_no_clone;

@@ -495,7 +495,7 @@ TEST(DiscVioTeam, ThreeRobotsAreConservativeAndUseCommonFeaturesWithEitherSchedu
       for (std::size_t i = 0; i < team.members.size(); ++i) {
         disc.add(team.members[i].id, d[i], 0.0);
         ind.add(team.members[i].id, a[i], 0.0);
-        vio_sim::accumulate(totals[st[i].id], st[i].totals);
+        vio_sim::add_disc_stats(totals[st[i].id], st[i].totals);
         EXPECT_EQ(st[i].skipped_out_of_range, 0);
         EXPECT_GT(st[i].replies_sent, 0);
       }

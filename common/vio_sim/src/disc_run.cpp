@@ -57,7 +57,7 @@ void drop_heard(DiscRobot& r) {
 
 }  // namespace
 
-void accumulate(vio::DiscStats& a, const vio::DiscStats& b) {
+void add_disc_stats(vio::DiscStats& a, const vio::DiscStats& b) {
   a.independent.features_in += b.independent.features_in;
   a.independent.features_used += b.independent.features_used;
   a.independent.rejected_triangulation += b.independent.rejected_triangulation;
@@ -217,7 +217,7 @@ std::vector<RunResult> run_disc_team(const VioTeam& team, const DiscTeamOptions&
                                  std::to_string(R.state.time) + " s): " + e.what());
       }
       ms_update[i] += ms_since(t0);
-      accumulate(stats[i].totals, ds);
+      add_disc_stats(stats[i].totals, ds);
       ++stats[i].frames;
       t0 = Clock::now();
       while (static_cast<int>(R.state.clones.size()) > o.max_clones) vio::marginalize_oldest_clone(R.state);

@@ -101,6 +101,6 @@ std::vector<RunResult> run_disc_team(const VioTeam& team, const DiscTeamOptions&
                                      std::vector<DiscRobotStats>* stats = nullptr);
 
 /// a += b, field by field.
-void accumulate(vio::DiscStats& a, const vio::DiscStats& b);
+void add_disc_stats(vio::DiscStats& a, const vio::DiscStats& b);
 
 }  // namespace coopnav::vio_sim
