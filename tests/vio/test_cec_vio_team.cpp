@@ -2,7 +2,7 @@
 // written here: one covariance over all robots, transformed as the joint filter would (transition of one robot's
 // IMU rows and columns, augmentation by the joint clone Jacobian, deletion), the feature Jacobians built directly from the camera model (project) into joint
 // columns, the left nullspace of H_f from a full Householder QR (not Givens), no measurement compression, and the
-// Joseph-form update with an explicit inverse. Shared with the code under test: the models only (IMU transition
+// Joseph-form update. Shared with the code under test: the models only (IMU transition
 // and noise, clone Jacobian, camera projection, triangulation, the chi-square quantile, the State's boxplus). The
 // robots' local steps (propagation, cloning, marginalization) and the centre's updates on every lost or
 // window-leaving feature (common features with all robots' tracks) must keep every P_ii, every
@@ -165,10 +165,13 @@ struct JointFilter {
       H.middleRows(row, rs[k].size()) = Hs[k];
       r.segment(row, rs[k].size()) = rs[k];
     }
-    const Eigen::MatrixXd R = s2 * Eigen::MatrixXd::Identity(rows, rows);
-    const Eigen::MatrixXd K = P * H.transpose() * (H * P * H.transpose() + R).inverse();
+    // K = P H^T S^-1 (S by Cholesky: the stacked rows are many, an explicit inverse would dominate the test's time).
+    const Eigen::MatrixXd HP = H * P;
+    Eigen::MatrixXd S = HP * H.transpose();
+    S.diagonal().array() += s2;
+    const Eigen::MatrixXd K = S.llt().solve(HP).transpose();
     const Eigen::MatrixXd IKH = Eigen::MatrixXd::Identity(size(), size()) - K * H;
-    P = IKH * P * IKH.transpose() + K * R * K.transpose();
+    P = IKH * P * IKH.transpose() + s2 * K * K.transpose();  // Joseph form, R = s2 I
     P = 0.5 * (P + P.transpose()).eval();
     const Eigen::VectorXd dx = K * r;
     for (std::size_t i = 0; i < x.size(); ++i) x[i].boxplus(dx.segment(offset(i), x[i].size()));
