@@ -109,7 +109,7 @@ TEST(CliVio, BrokenScenarioIsRefusedWithFileLineAndKey) {
   }
   const auto r = run("mc " + scenario("vio_ci.yaml") + " --runs 1 --algorithms imdcl --no-plots");
   EXPECT_NE(r.status, 0);
-  EXPECT_NE(r.output.find("'imdcl' is a planar algorithm; a VIO scenario runs one of: msckf, cec_vio"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("'imdcl' is a planar algorithm; a VIO scenario runs one of: msckf, cec_vio, disc_vio"), std::string::npos) << r.output;
 }
 
 // CEC-VIO as processes: two coopnav-agent processes and the centre (coopnav-fusion-center --algorithm cec_vio)
@@ -150,4 +150,28 @@ TEST(CliVio, CecVioProcessesEqualTheInProcessTeam) {
               "per robot per image\n",
               images, centre.at("received_total").at("bytes").get<double>() / 1e3 / static_cast<double>(images),
               centre.at("sent_total").at("bytes").get<double>() / 1e3 / static_cast<double>(images));
+}
+
+// DISC-VIO through the front end: `coopnav mc` runs it in process (vio_sim::run_disc_team); it is conservative on the
+// run (every robot's ANEES below the upper 95 % bound, as covariance intersection must make it); `coopnav run`
+// refuses it with what to do instead, since it has no processes yet.
+TEST(CliVio, DiscVioRunsInProcessAndIsConservative) {
+  COOPNAV_NEEDS_DATA(fs::exists(udel_gore()), "trajectory data absent: " << udel_gore().string());
+  const coopnav::test::TestDir mc_dir("cli_disc_mc");
+  const fs::path& mc = mc_dir;
+  const auto a = run("mc " + scenario("vio_ci.yaml") + " --algorithms disc_vio --runs 2 -j 2 --no-plots --out " + mc.string());
+  ASSERT_EQ(a.status, 0) << a.output;
+  const auto s = load(mc / "summary.json");
+  EXPECT_EQ(s.at("algorithm"), "disc_vio");
+  EXPECT_TRUE(fs::exists(mc / "timeseries_disc_vio.csv"));
+  ASSERT_EQ(s.at("robots").size(), 2u);
+  for (const auto& [id, r] : s.at("robots").items()) {
+    EXPECT_GT(r.at("frames").get<double>(), 100) << id;
+    EXPECT_LT(r.at("anees_ori").get<double>(), r.at("anees_bounds")[1].get<double>()) << id;
+    EXPECT_LT(r.at("anees_pos").get<double>(), r.at("anees_bounds")[1].get<double>()) << id;
+    EXPECT_LT(r.at("pos_rmse_m").get<double>(), 0.5) << id;
+  }
+  const auto b = run("run " + scenario("vio_ci.yaml") + " --algorithms disc_vio --no-plots");
+  EXPECT_NE(b.status, 0);
+  EXPECT_NE(b.output.find("disc_vio runs in process only so far; run it with `coopnav mc`"), std::string::npos) << b.output;
 }

@@ -164,7 +164,8 @@ TEST(AlgorithmRegistry, NamesAliasesAndPropertiesComeFromTheRegistrationLines) {
     EXPECT_EQ(a.sensors(), Sensors::VisualInertial);
     EXPECT_FALSE(names.count(a.name())) << a.name() << " listed as both planar and visual-inertial";
   }
-  EXPECT_EQ(vio_names, (std::set<std::string>{"msckf", "cec_vio"}));
+  EXPECT_EQ(vio_names, (std::set<std::string>{"msckf", "cec_vio", "disc_vio"}));
+  EXPECT_FALSE(algorithm("disc_vio").distributed());
   EXPECT_TRUE(algorithm("msckf").standalone());
   EXPECT_EQ(algorithm("independent"), algorithm("msckf"));
   EXPECT_TRUE(algorithm("cec_vio").needs_fusion_center());

@@ -127,6 +127,7 @@ bool CecVioNode::apply(const msg::CecVioCorrection& c) {
     r.msckf.rejected_chi2 = static_cast<int>(c.features_rejected_chi2());
     r.msckf.rejected_triangulation = static_cast<int>(c.features_rejected() - c.features_rejected_chi2());
     r.t_propagation_ms = ms_propagation_;
+    r.t_update_ms = c.update_ms();  // the centre's
     r.t_marginalization_ms = ms_since(t0);
     last_ = r;
   }
@@ -270,6 +271,7 @@ void CecVioCentreNode::advance() {
       windows[id] = {frame.t_cam, static_cast<int>(s.clones.size()) > options_.max_clones, s.clones.front().t_cam};
     }
     vio::MsckfStats stats;
+    const auto t0 = std::chrono::steady_clock::now();
     if (!windows.empty()) {
       try {
         stats = vio::joint_msckf_update(members, features_.take_ready(windows), options_.msckf);
@@ -278,9 +280,11 @@ void CecVioCentreNode::advance() {
         spdlog::warn("CEC-VIO centre: the update of step {} failed: {}", k, e.what());
       }
     }
+    const double update_ms = windows.empty() ? 0.0 : ms_since(t0) / static_cast<double>(windows.size());
     for (int id : live_) {
       const auto& s = states.at(id);
       msg::CecVioCorrection c;
+      c.update_ms(update_ms);
       c.target(static_cast<uint32_t>(id));
       c.window(to_msg(s));
       to_msg(factors.at(id), c.factor_ids(), c.sigma());

@@ -519,6 +519,7 @@ std::optional<Rejection> MessageValidator::check_body(const msg::CecVioState& m)
 
 std::optional<Rejection> MessageValidator::check_body(const msg::CecVioCorrection& m) const {
   Checker c(limits_);
+  if (!std::isfinite(m.update_ms()) || m.update_ms() < 0) return fail(reject::kBadValue, "update_ms");
   COOPNAV_TRY(robot(team_, m.target(), "target"));
   COOPNAV_TRY(check_body(m.window()));
   if (m.factor_ids().size() != m.sigma().size()) return fail(reject::kWrongSize, "factor_ids and sigma differ in length");
