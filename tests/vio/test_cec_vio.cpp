@@ -14,29 +14,15 @@
 #include "coopnav/vio/cec_centre.hpp"
 #include "coopnav/vio/cec_vio.hpp"
 #include "coopnav/vio/state_helper.hpp"
+#include "vio_random.hpp"
 
 using namespace coopnav;
 using namespace coopnav::vio;
+using vio_test::randn;
+using vio_test::rel;
+using vio_test::random_spd;
 
 namespace {
-
-Eigen::MatrixXd randn(models::Rng& rng, int rows, int cols) {
-  Eigen::MatrixXd A(rows, cols);
-  for (int j = 0; j < cols; ++j)
-    for (int i = 0; i < rows; ++i) A(i, j) = rng.normal();
-  return A;
-}
-
-Eigen::MatrixXd random_spd(models::Rng& rng, int n, double scale) {
-  const Eigen::MatrixXd A = randn(rng, n, n);
-  Eigen::MatrixXd P = scale * (A * A.transpose() / n);
-  P.diagonal().array() += 0.1 * scale;
-  return P;
-}
-
-double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return (a - b).norm() / std::max(1e-300, b.norm());
-}
 
 /// One robot as the code under test holds it, and its twin for the reference (same means, P ignored).
 struct Robot {
@@ -57,7 +43,7 @@ State make_state(models::Rng& rng, double t) {
   imu.b_a = 1e-2 * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
   State s(t, imu, {CameraCalib{}}, {CameraOptions{}});  // time offset, extrinsics, intrinsics estimated: 30 entries
   s.imu_fej = s.imu;
-  s.P = random_spd(rng, s.size(), 1e-3);
+  s.P = random_spd(rng, s.size(), 1e-3, 0.1);
   return s;
 }
 
@@ -187,7 +173,7 @@ TEST(CecVio, EveryRobotsBlocksEqualTheJointFilterThroughPropagationCloningMargin
         H.block(0, o[0], m, o[1]) = randn(rng, m, o[1]);
       }
       const Eigen::VectorXd r = 1e-2 * randn(rng, m, 1);
-      const Eigen::MatrixXd R = random_spd(rng, m, 1e-2);
+      const Eigen::MatrixXd R = random_spd(rng, m, 1e-2, 0.1);
       std::vector<CecMember> members;
       for (auto& x : team) members.push_back({x.id, &x.state, &x.factors});
       joint_update(members, H, r, R);
@@ -258,7 +244,9 @@ TEST(CecVio, ABadUpdateIsRefusedAndChangesNoStateAndNoFactor) {
       EXPECT_EQ(states[i].imu.p_G_I, states_before[i].imu.p_G_I);
     }
     EXPECT_EQ(factors[0].of(2), f0);
-    if (factors[1].has(1)) EXPECT_EQ(factors[1].of(1), f1);
+    if (factors[1].has(1)) {
+      EXPECT_EQ(factors[1].of(1), f1);
+    }
   };
   Eigen::MatrixXd H = randn(rng, 4, n);
   const Eigen::VectorXd r = randn(rng, 4, 1);

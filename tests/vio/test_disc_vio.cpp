@@ -25,27 +25,15 @@
 #include "coopnav/vio_sim/evaluation.hpp"
 #include "coopnav/vio_sim/team.hpp"
 #include "vio_test_data.hpp"
+#include "vio_random.hpp"
 
 using namespace coopnav;
 using namespace coopnav::vio;
+using vio_test::randn;
+using vio_test::rel;
+using vio_test::random_spd;
 
 namespace {
-
-Eigen::MatrixXd randn(models::Rng& rng, int rows, int cols) {
-  Eigen::MatrixXd A(rows, cols);
-  for (int j = 0; j < cols; ++j)
-    for (int i = 0; i < rows; ++i) A(i, j) = rng.normal();
-  return A;
-}
-
-Eigen::MatrixXd random_spd(models::Rng& rng, int n, double scale) {
-  const Eigen::MatrixXd A = randn(rng, n, n);
-  Eigen::MatrixXd P = scale * (A * A.transpose() / n);
-  P.diagonal().array() += 0.05 * scale;
-  return P;
-}
-
-double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).norm() / std::max(1e-300, b.norm()); }
 
 double min_eigenvalue(const Eigen::MatrixXd& A) {
   return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (A + A.transpose())).eigenvalues().minCoeff();
@@ -59,12 +47,12 @@ struct RandomCi {
 
 RandomCi random_ci(models::Rng& rng, int n, const std::vector<int>& neighbour_dims, int rows) {
   RandomCi c;
-  c.P_i = random_spd(rng, n, 1.0);
+  c.P_i = random_spd(rng, n, 1.0, 0.05);
   c.sys.vars_i = {{3, 6}, {12, 8}, {n - 6, 6}};
   int cols = 0;
   for (const auto& v : c.sys.vars_i) cols += v.size;
   c.sys.H_i = randn(rng, rows, cols);
-  for (int d : neighbour_dims) c.sys.neighbours.push_back({randn(rng, rows, d), random_spd(rng, d, 1.0)});
+  for (int d : neighbour_dims) c.sys.neighbours.push_back({randn(rng, rows, d), random_spd(rng, d, 1.0, 0.05)});
   c.sys.r = randn(rng, rows, 1);
   c.sys.R = 0.5 * Eigen::MatrixXd::Identity(rows, rows);
   return c;
@@ -116,7 +104,7 @@ State random_state(models::Rng& rng, int clones) {
     c.p_G_I = c.p_G_I_fej = 0.2 * k * Eigen::Vector3d::UnitX();
     s.clones.push_back(c);
   }
-  s.P = random_spd(rng, s.size(), 1e-3);
+  s.P = random_spd(rng, s.size(), 1e-3, 0.05);
   return s;
 }
 
@@ -384,7 +372,7 @@ Scene make_scene(models::Rng& rng, int features) {
       e.p_G_I = e.p_G_I_fej = c.p_G_I + 5e-3 * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
       s.clones.push_back(e);
     }
-    Eigen::MatrixXd P = random_spd(rng, s.size(), 1e-6);
+    Eigen::MatrixXd P = random_spd(rng, s.size(), 1e-6, 0.05);
     P.block(s.intrinsics_index(0), s.intrinsics_index(0), 8, 8).diagonal().array() += 0.5;  // px²
     s.P = P;
     return s;

@@ -12,18 +12,13 @@
 #include "coopnav/models/random.hpp"
 #include "coopnav/vio/state.hpp"
 #include "coopnav/vio/state_helper.hpp"
+#include "vio_random.hpp"
 
 using namespace coopnav;
 using namespace coopnav::vio;
+using vio_test::randn;
 
 namespace {
-
-Eigen::MatrixXd randn(models::Rng& rng, int rows, int cols) {
-  Eigen::MatrixXd A(rows, cols);
-  for (int j = 0; j < cols; ++j)
-    for (int i = 0; i < rows; ++i) A(i, j) = rng.normal();
-  return A;
-}
 
 // Random SPD matrix with a spread of scales (D A A^T D + floor), well enough conditioned for 1e-12 agreement.
 Eigen::MatrixXd random_spd(models::Rng& rng, int n, double floor) {
