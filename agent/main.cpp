@@ -13,6 +13,7 @@
 #include "coopnav/process/latency_log.hpp"
 #include "coopnav/process/process.hpp"
 #include "coopnav/process/team_source.hpp"
+#include "coopnav/protocol/algorithm.hpp"
 #include "coopnav/protocol/team_runner.hpp"
 #include "result_files.hpp"
 
@@ -46,6 +47,10 @@ int main(int argc, char** argv) {
   process::DdsCliOptions dds;
   process::add_source_options(app, source_options);
   app.add_option("--id", id, "this robot's id")->required();
+  int centre_on = 0;
+  app.add_option("--centre-on", centre_on,
+                 "the team's centre (centralized, cec_vio) runs in agent R's process instead of coopnav-fusion-center "
+                 "(0, the default); every agent of the team is given the same R");
   app.add_option("--algorithm", algorithm_name, "planar: dead_reckoning, centralized, imdcl, imdcl_row (alias imdcl_alt), ci (default: the scenario's, else imdcl); visual-inertial: msckf");
   app.add_option("--out", out_dir, "run directory (this agent writes RUN/agent_<id>/)");
   app.add_option("--pace", pace, "0: lockstep as fast as the team allows; f > 0: real time x f");
@@ -114,6 +119,15 @@ int main(int argc, char** argv) {
     const data::VioRobot* vio = input.visual_inertial() ? &input.vio_robots.at(id) : nullptr;
     auto node = protocol::make_agent_node(algorithm, team, self, resumed ? resumed->step : 0,
                                           resumed ? resumed->t : 0.0, bus, validator, vio);
+    // The team's centre in this process (--centre-on = this robot): its own validator, on the same participant.
+    std::unique_ptr<transport::MessageValidator> centre_validator;
+    std::unique_ptr<protocol::CenterNode> centre;
+    if (centre_on == id && protocol::needs_fusion_center(algorithm)) {
+      centre_validator = std::make_unique<transport::MessageValidator>(input.description);
+      centre_validator->set_current_step(0);
+      centre = protocol::make_center_node(algorithm, {input, 0, 0.0, bus, *centre_validator, 0});
+      spdlog::info("agent {}: runs the team's centre ({})", id, algorithm.name());
+    }
     std::optional<process::SlotLatencyLog> latency;
     if (!latency_log.empty()) {
       latency.emplace(latency_log, id, 8 * num_steps + 64);
@@ -124,7 +138,7 @@ int main(int argc, char** argv) {
     for (int peer : ids) {
       if (peer != id) watched[process::agent_participant_name(peer)] = peer;
     }
-    if (protocol::needs_fusion_center(algorithm)) watched[process::kFusionCenterName] = 0;
+    if (protocol::needs_fusion_center(algorithm) && centre_on == 0) watched[process::kFusionCenterName] = 0;
     process::PeerMonitor monitor(bus, watched, std::chrono::milliseconds(long(startup_timeout * 1000)));
     std::set<int> peers_done;
     validator.subscribe<msg::Heartbeat>(bus, [&](const msg::Heartbeat& h) {
@@ -176,6 +190,8 @@ int main(int argc, char** argv) {
         if (peers_done.count(lost)) continue;
         spdlog::warn("agent {}: peer {} lost (liveliness)", id, lost);
         node->peer_lost(lost);
+        if (centre) centre->peer_lost(lost);
+        if (lost == centre_on) node->peer_lost(static_cast<int>(team.fusion_center_id));  // the centre was in it
       }
       if (Clock::now() - last_idle > std::chrono::milliseconds(500)) {
         node->idle();
@@ -246,7 +262,7 @@ int main(int argc, char** argv) {
     while (!alone && Clock::now() - finish_start < std::chrono::duration<double>(finish_timeout) && !g_stop) {
       bus.poll(std::chrono::milliseconds(10));
       check_peers();
-      bool all = true;
+      bool all = !centre || centre->finished();  // a centre here serves the team until every robot has left
       for (int peer : ids) {
         if (peer != id && !peers_done.count(peer) && !monitor.lost().count(peer)) all = false;
       }
@@ -272,6 +288,12 @@ int main(int argc, char** argv) {
     t["membership"] = membership;
     t["injected_loss"] = {{"percent", dds.loss_percent}, {"dropped", bus.injected_drops()},
                           {"passed", bus.injected_passes()}};
+    t["runs_centre"] = centre != nullptr;
+    if (centre) {
+      t["centre"] = {{"steps_completed", centre->step()},
+                     {"gate_rejections", centre->gate_rejections()},
+                     {"rejected_messages", centre_validator->rejected_total()}};
+    }
     t["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
     io::write_json_atomic(files_dir / "traffic.json", t);
     spdlog::info("agent {}: finished {} steps in {:.2f} s", id, completed, t["wall_time_s"].get<double>());

@@ -150,6 +150,26 @@ TEST(CliVio, CecVioProcessesEqualTheInProcessTeam) {
               "per robot per image\n",
               images, centre.at("received_total").at("bytes").get<double>() / 1e3 / static_cast<double>(images),
               centre.at("sent_total").at("bytes").get<double>() / 1e3 / static_cast<double>(images));
+  // The centre in robot 2's process instead (the paper's centering robot): two processes, the same estimates.
+  const coopnav::test::TestDir hosted_dir("cli_cec_run_hosted");
+  const fs::path& hosted = hosted_dir;
+  const auto c = run("run " + scenario("vio_ci.yaml") + " --algorithms cec_vio --centre-on 2 --no-plots --out " +
+                     hosted.string());
+  ASSERT_EQ(c.status, 0) << c.output;
+  EXPECT_EQ(load(hosted / "summary.json").at("processes").size(), 2u);
+  for (const char* id : {"1", "2"}) {
+    EXPECT_EQ(estimate_columns(hosted / ("agent_" + std::string(id)) / "vio.csv"),
+              estimate_columns(mc / "run_0" / ("agent_" + std::string(id)) / "vio.csv"))
+        << "robot " << id << " with the centre in robot 2's process";
+  }
+  const auto host = load(hosted / "agent_2" / "traffic.json");
+  EXPECT_TRUE(host.at("runs_centre").get<bool>());
+  EXPECT_EQ(host.at("centre").at("steps_completed"), steps);
+  EXPECT_EQ(host.at("centre").at("rejected_messages"), 0);
+  EXPECT_FALSE(load(hosted / "agent_1" / "traffic.json").at("runs_centre").get<bool>());
+  const auto bad = run("run " + scenario("vio_ci.yaml") + " --algorithms cec_vio --centre-on 7 --no-plots");
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("--centre-on 7: no such robot in the scenario"), std::string::npos) << bad.output;
 }
 
 // DISC-VIO through the front end: `coopnav mc` runs it in process (vio_sim::run_disc_team); it is conservative on the

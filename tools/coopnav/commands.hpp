@@ -39,6 +39,7 @@ struct VioRunOptions {
   bool plots = true;
   int timeout_s = 1800;
   std::string log_level = "warn";
+  int centre_on = 0;  ///< the centre in agent R's process (0: coopnav-fusion-center)
 };
 void run_vio_processes(const VioRunOptions& options);
 

@@ -50,6 +50,7 @@ struct RunOptions {
   bool latency_log = false;  ///< every agent writes RUN/agent_<id>/latency.csv (--latency-log)
   std::string fault_plan;  ///< a fault plan (configs/faults/README.md)
   std::string compare_to;  ///< a reference run directory (--compare-to): deviations written to summary.json
+  int centre_on = 0;       ///< VIO: the centre in agent R's process (--centre-on)
 };
 
 std::string netns_script() { return std::string(COOPNAV_SOURCE_DIR) + "/deploy/netns.sh"; }
@@ -451,6 +452,8 @@ void add_run_command(CLI::App& app) {
       ->check(process::team_option_error);
   cmd->add_option("--run", o->source.run, "Monte Carlo run index (noise streams)");
   cmd->add_option("--pace", o->pace, "0: lockstep as fast as possible; f > 0: real time x f");
+  cmd->add_option("--centre-on", o->centre_on,
+                  "VIO scenarios (cec_vio): the centre runs in agent R's process instead of coopnav-fusion-center");
   cmd->add_option("--timeout", o->timeout_s, "kill everything after this many seconds");
   cmd->add_option("--agent-log-level", o->log_level, "log level of the processes");
   cmd->add_flag("!--no-plots", o->plots, "skip the plots");
@@ -478,7 +481,7 @@ void add_run_command(CLI::App& app) {
       std::string algs;
       for (const auto& a : o->algorithms) algs += (algs.empty() ? "" : ",") + a;
       run_vio_processes(VioRunOptions{o->source.scenario, algs, o->qos, o->out, o->source.run, o->pace, o->plots,
-                                      o->timeout_s, o->log_level});
+                                      o->timeout_s, o->log_level, o->centre_on});
       return;
     }
     const auto source = process::load_team_source(o->source);  // fails early, with the file's error

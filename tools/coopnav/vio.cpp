@@ -188,7 +188,13 @@ void run_vio_processes(const VioRunOptions& o) {
   spec.bin_dir = process::executable_dir();
   spec.scenario = fs::absolute(o.scenario);
   spec.algorithm = algorithm.name();
-  spec.fusion_center = protocol::needs_fusion_center(algorithm);
+  spec.fusion_center = protocol::needs_fusion_center(algorithm) && o.centre_on == 0;
+  if (o.centre_on != 0) {
+    const auto ids = s.robot_ids();
+    if (std::find(ids.begin(), ids.end(), o.centre_on) == ids.end())
+      throw std::invalid_argument("--centre-on " + std::to_string(o.centre_on) + ": no such robot in the scenario");
+    spec.extra_agent_args = {"--centre-on", std::to_string(o.centre_on)};
+  }
   spec.robots = s.robot_ids();
   spec.out_dir = out;
   spec.qos = o.qos;
@@ -198,7 +204,11 @@ void run_vio_processes(const VioRunOptions& o) {
   spec.log_level = o.log_level;
   spec.timeout = std::chrono::seconds(o.timeout_s);
   spdlog::info("run: VIO scenario '{}', {} agent processes ({}){}, {} frames", s.name, spec.robots.size(),
-               algorithm.name(), spec.fusion_center ? " and the centre (fusion-center process)" : "", frames);
+               algorithm.name(),
+               spec.fusion_center ? " and the centre (fusion-center process)"
+               : o.centre_on      ? " (the centre in agent " + std::to_string(o.centre_on) + "'s process)"
+                                  : std::string(),
+               frames);
   Progress progress(static_cast<std::size_t>(std::max(1L, frames)));
   long shown = 0;
   const auto result = process::launch_team(spec, frames, [&](long k, long) {
