@@ -236,11 +236,14 @@ void CecVioCentreNode::advance() {
     auto& in = pending_[k];
     // Every live robot's state of step k, rebuilt on its layout; a state that does not fit is refused (the robot
     // is waited for, as if it had not arrived).
+    for (int id : live_) {  // every pair in first: a message arrival does not decode the states again
+      auto it = in.find(id);
+      if (it == in.end() || !it->second.features || !it->second.state) return;
+    }
     std::map<int, vio::State> states;
     std::map<int, vio::CrossFactors> factors;
     for (int id : live_) {
       auto it = in.find(id);
-      if (it == in.end() || !it->second.features || !it->second.state) return;
       try {
         const auto& st = *it->second.state;
         vio::State s = from_msg(st.window(), layout_.at(id));

@@ -498,14 +498,6 @@ Eigen::MatrixXd sub_covariance(const Eigen::MatrixXd& P, const std::vector<State
 }
 
 /// r^T (H P H^T + sigma² I)^-1 r < threshold: the MSCKF's gate (updater_msckf.cpp).
-bool passes_gate(const State& s, const Eigen::MatrixXd& H, const Eigen::VectorXd& r, double sigma2,
-                 const MsckfOptions& o) {
-  Eigen::MatrixXd S = H * s.P * H.transpose();
-  S.diagonal().array() += sigma2;
-  const double d2 = r.dot(S.llt().solve(r));
-  return d2 < o.chi2_multiplier * chi2_threshold(static_cast<int>(r.size()), o.chi2_confidence);
-}
-
 bool below_threshold(double d2, Eigen::Index rows, const MsckfOptions& o) {
   return d2 < o.chi2_multiplier * chi2_threshold(static_cast<int>(rows), o.chi2_confidence);
 }
@@ -566,36 +558,11 @@ DiscStats DiscUpdater::update(State& state, const std::vector<FeatureTrack>& ind
     Hs.push_back(std::move(H));
     rs.push_back(std::move(r));
   };
-  // An independent feature: the standard MSCKF rows (17)-(19), as MsckfUpdater::update builds and gates them.
+  // An independent feature: the standard MSCKF rows (17)-(19), gated, as MsckfUpdater::update takes them.
   const auto add_independent = [&](const FeatureTrack& tr) {
-    MsckfStats& s = st.independent;
-    int m = 0;
-    for (const auto& o : tr.obs) m += state.find_clone(o.t_cam) >= 0 ? 1 : 0;
-    if (m < mo.min_observations) return;
-    ++s.features_in;
-    auto p_f = triangulate(state, tr, mo.triangulation);
-    if (!p_f) {
-      p_f = zero_parallax_point(state, tr, mo.zero_parallax);
-      s.zero_parallax += p_f ? 1 : 0;
-    }
-    if (!p_f) {
-      ++s.rejected_triangulation;
-      return;
-    }
     Eigen::VectorXd r;
-    Eigen::MatrixXd H_x, H_f;
-    if (!feature_linear_system(state, tr, *p_f, mo.use_fej, r, H_x, H_f)) {
-      ++s.rejected_triangulation;
-      return;
-    }
-    nullspace_project_givens(H_f, H_x, r);  // (18)
-    if (!passes_gate(state, H_x, r, sigma2, mo)) {
-      ++s.rejected_chi2;
-      return;
-    }
-    s.rows += static_cast<int>(r.size());
-    push_rows(std::move(H_x), std::move(r));
-    ++s.features_used;
+    Eigen::MatrixXd H_x;
+    if (msckf_track_rows(state, tr, mo, st.independent, r, H_x)) push_rows(std::move(H_x), std::move(r));
   };
   auto t0 = Clock::now();
   for (const auto& tr : independent) add_independent(tr);

@@ -112,6 +112,40 @@ void compress_measurements(Eigen::MatrixXd& H, Eigen::VectorXd& r) {
   r = qtr.head(n);
 }
 
+bool msckf_track_rows(const State& state, const FeatureTrack& tr, const MsckfOptions& o, MsckfStats& stats,
+                      Eigen::VectorXd& r, Eigen::MatrixXd& H_x) {
+  int m = 0;
+  for (const auto& ob : tr.obs) m += state.find_clone(ob.t_cam) >= 0 ? 1 : 0;
+  if (m < o.min_observations) return false;
+  ++stats.features_in;
+  auto p_f = triangulate(state, tr, o.triangulation);
+  if (!p_f) {
+    p_f = zero_parallax_point(state, tr, o.zero_parallax);
+    stats.zero_parallax += p_f ? 1 : 0;
+  }
+  if (!p_f) {
+    ++stats.rejected_triangulation;
+    return false;
+  }
+  Eigen::MatrixXd H_f;
+  if (!feature_linear_system(state, tr, *p_f, o.use_fej, r, H_x, H_f)) {
+    ++stats.rejected_triangulation;
+    return false;
+  }
+  nullspace_project_givens(H_f, H_x, r);  // (18)
+  // chi-square gate: r^T (H P H^T + sigma^2 I)^-1 r < chi2_dof(confidence)
+  Eigen::MatrixXd S = H_x * state.P * H_x.transpose();
+  S.diagonal().array() += o.pixel_sigma * o.pixel_sigma;
+  const double d2 = r.dot(S.llt().solve(r));
+  if (!(d2 < o.chi2_multiplier * chi2_threshold(static_cast<int>(r.size()), o.chi2_confidence))) {
+    ++stats.rejected_chi2;
+    return false;
+  }
+  stats.rows += static_cast<int>(r.size());
+  ++stats.features_used;
+  return true;
+}
+
 MsckfStats MsckfUpdater::update(State& state, const std::vector<FeatureTrack>& tracks) const {
   MsckfStats stats;
   const int n = state.size();
@@ -120,40 +154,13 @@ MsckfStats MsckfUpdater::update(State& state, const std::vector<FeatureTrack>& t
   std::vector<Eigen::VectorXd> rs;
   int total_rows = 0;
   for (const auto& tr : tracks) {
-    int m = 0;
-    for (const auto& o : tr.obs) m += state.find_clone(o.t_cam) >= 0 ? 1 : 0;
-    if (m < options_.min_observations) continue;
-    ++stats.features_in;
-    auto p_f = triangulate(state, tr, options_.triangulation);
-    if (!p_f) {
-      p_f = zero_parallax_point(state, tr, options_.zero_parallax);
-      stats.zero_parallax += p_f ? 1 : 0;
-    }
-    if (!p_f) {
-      ++stats.rejected_triangulation;
-      continue;
-    }
     Eigen::VectorXd r;
-    Eigen::MatrixXd H_x, H_f;
-    if (!feature_linear_system(state, tr, *p_f, options_.use_fej, r, H_x, H_f)) {
-      ++stats.rejected_triangulation;
-      continue;
-    }
-    nullspace_project_givens(H_f, H_x, r);
-    // chi-square gate: r^T (H P H^T + sigma^2 I)^-1 r < chi2_dof(confidence)
-    Eigen::MatrixXd S = H_x * state.P * H_x.transpose();
-    S.diagonal().array() += sigma2;
-    const double d2 = r.dot(S.llt().solve(r));
-    if (!(d2 < options_.chi2_multiplier * chi2_threshold(static_cast<int>(r.size()), options_.chi2_confidence))) {
-      ++stats.rejected_chi2;
-      continue;
-    }
+    Eigen::MatrixXd H_x;
+    if (!msckf_track_rows(state, tr, options_, stats, r, H_x)) continue;
     total_rows += static_cast<int>(r.size());
     Hs.push_back(std::move(H_x));
     rs.push_back(std::move(r));
-    ++stats.features_used;
   }
-  stats.rows = total_rows;
   if (total_rows == 0) return stats;
   Eigen::MatrixXd H(total_rows, n);
   Eigen::VectorXd r(total_rows);

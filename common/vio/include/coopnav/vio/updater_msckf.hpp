@@ -63,6 +63,13 @@ struct MsckfStats {
   int rows = 0;  ///< rows of the stacked (19) before compression
 };
 
+/// One track's rows of the MSCKF update: triangulation (or the zero-parallax point), (17), the nullspace projection
+/// (18) and the chi-square gate; false if the track is not used. Counts features_in (tracks with at least
+/// min_observations clones), zero_parallax, rejected_triangulation, rejected_chi2, and rows and features_used for a
+/// track used. MsckfUpdater::update and DISC-VIO's independent features both go through it.
+bool msckf_track_rows(const State& state, const FeatureTrack& track, const MsckfOptions& options, MsckfStats& stats,
+                      Eigen::VectorXd& r, Eigen::MatrixXd& H_x);
+
 class MsckfUpdater {
 public:
   explicit MsckfUpdater(const MsckfOptions& options) : options_(options) {}
