@@ -158,6 +158,13 @@ int main(int argc, char** argv) {
                bus.matched("coopnav/CecVioState").writer_matched >= 1 &&
                bus.matched("coopnav/CecVioCorrection").reader_matched >= 1;
       }
+      if (input.visual_inertial()) {  // disc_vio: every peer reads and writes frames, requests and replies
+        for (const char* topic : {"coopnav/FeatureFrame", "coopnav/FeatureRequest", "coopnav/NeighbourReply"}) {
+          const auto m = bus.matched(topic);
+          if (m.writer_matched < agent_peers || m.reader_matched < agent_peers) return false;
+        }
+        return true;
+      }
       if (centralized) {
         return bus.matched("coopnav/Odometry").writer_matched >= 1 &&
                bus.matched("coopnav/MeasurementSet").writer_matched >= 1 &&
@@ -295,6 +302,7 @@ int main(int argc, char** argv) {
                      {"rejected_messages", centre_validator->rejected_total()}};
     }
     t["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
+    t["peak_rss_mb"] = process::peak_rss_mb();
     io::write_json_atomic(files_dir / "traffic.json", t);
     spdlog::info("agent {}: finished {} steps in {:.2f} s", id, completed, t["wall_time_s"].get<double>());
     process::bound_teardown(std::chrono::seconds(10), 0);

@@ -92,6 +92,7 @@ int main(int argc, char** argv) {
                            {"gate_rejections", center.gate_rejections()},
                            {"gate_rejections_by_observer",
                             planar ? gate_by_observer(planar->filter()) : nlohmann::json::object()},
+                           {"peak_rss_mb", process::peak_rss_mb()},
                            {"wall_time_s", std::chrono::duration<double>(Clock::now() - wall_start).count()}});
     spdlog::info("fusion center: finished at step {}", center.step());
     process::bound_teardown(std::chrono::seconds(10), 0);

@@ -179,7 +179,7 @@ const Check kChecks[] = {
     check_one<msg::LandmarkMessage>,  check_one<msg::UpdateMessage>,    check_one<msg::UpdateMessageAlt>,
     check_one<msg::CiMessage>,        check_one<msg::Heartbeat>,        check_one<msg::FeatureFrame>,
     check_one<msg::FeatureRequest>,   check_one<msg::CloneWindow>,      check_one<msg::CecVioState>,
-    check_one<msg::CecVioCorrection>, check_one<msg::FeatureConstraint>, check_one<msg::NavigationBroadcast>,
+    check_one<msg::CecVioCorrection>, check_one<msg::NeighbourReply>, check_one<msg::NavigationBroadcast>,
     check_one<msg::InformationSet>,   check_one<msg::GraphUpdate>,      check_one<msg::TeamSnapshot>,
     check_one<msg::RepairRequest>,
 };
@@ -289,7 +289,7 @@ void write_seeds(const std::filesystem::path& dir) {
   write_seed(dir, 13, msg::CloneWindow{});
   write_seed(dir, 14, msg::CecVioState{});
   write_seed(dir, 15, msg::CecVioCorrection{});
-  write_seed(dir, 16, msg::FeatureConstraint{});
+  write_seed(dir, 16, msg::NeighbourReply{});
   write_seed(dir, 17, msg::NavigationBroadcast{});
   write_seed(dir, 18, msg::InformationSet{});
   write_seed(dir, 19, msg::GraphUpdate{});

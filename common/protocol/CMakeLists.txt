@@ -17,6 +17,7 @@ add_library(coopnav_protocol STATIC
   src/ci_node.cpp
   src/msckf_node.cpp
   src/cec_vio_node.cpp
+  src/disc_vio_node.cpp
   src/vio_convert.cpp
   src/fusion_center_node.cpp
   src/team_runner.cpp)

@@ -112,6 +112,27 @@ TEST(CliVio, BrokenScenarioIsRefusedWithFileLineAndKey) {
   EXPECT_NE(r.output.find("'imdcl' is a planar algorithm; a VIO scenario runs one of: msckf, cec_vio, disc_vio"), std::string::npos) << r.output;
 }
 
+namespace {
+
+/// The first `seconds` of vio_ci, written to DIR/vio_ci_<s>s.yaml with the trajectory named by its path (the data
+/// directory is otherwise found from the scenario file's place).
+fs::path short_vio_ci(const fs::path& dir, int seconds) {
+  std::ifstream in(scenario("vio_ci.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  const auto at = yaml.find("duration: 15");
+  const auto traj = yaml.find("trajectory: udel_gore");
+  if (at == std::string::npos || traj == std::string::npos) throw std::runtime_error("vio_ci.yaml changed");
+  yaml.replace(at, 12, "duration: " + std::to_string(seconds));
+  yaml.replace(traj, 21, "trajectory: " + udel_gore().string());
+  const fs::path out = dir / ("vio_ci_" + std::to_string(seconds) + "s.yaml");
+  std::ofstream(out) << yaml;
+  return out;
+}
+
+}  // namespace
+
 // CEC-VIO as processes: two coopnav-agent processes and the centre (coopnav-fusion-center --algorithm cec_vio)
 // over Fast DDS equal the same team in process (`coopnav mc`: the nodes on the in-process Bus, themselves equal to
 // the math called directly, test_cec_vio_nodes.cpp) to the last printed digit, and the traffic per image is what
@@ -172,18 +193,20 @@ TEST(CliVio, CecVioProcessesEqualTheInProcessTeam) {
   EXPECT_NE(bad.output.find("--centre-on 7: no such robot in the scenario"), std::string::npos) << bad.output;
 }
 
-// DISC-VIO through the front end: `coopnav mc` runs it in process (vio_sim::run_disc_team); it is conservative on the
-// run (every robot's ANEES below the upper 95 % bound, as covariance intersection must make it); `coopnav run`
-// refuses it with what to do instead, since it has no processes yet.
-TEST(CliVio, DiscVioRunsInProcessAndIsConservative) {
+// DISC-VIO as processes: two coopnav-agent processes over Fast DDS, no centre, equal the same team in process
+// (`coopnav mc`: the nodes on the in-process Bus, themselves equal to the math called directly,
+// test_disc_vio_nodes.cpp) to the last printed digit; so do they under best-effort QoS with 30 % of every
+// process's RTPS messages dropped (the repairs ask again until every message is in). In process the run is
+// conservative (every robot's ANEES below the upper 95 % bound, as covariance intersection must make it).
+TEST(CliVio, DiscVioProcessesEqualTheInProcessTeamAlsoUnderThirtyPercentLoss) {
   COOPNAV_NEEDS_DATA(fs::exists(udel_gore()), "trajectory data absent: " << udel_gore().string());
-  const coopnav::test::TestDir mc_dir("cli_disc_mc");
-  const fs::path& mc = mc_dir;
-  const auto a = run("mc " + scenario("vio_ci.yaml") + " --algorithms disc_vio --runs 2 -j 2 --no-plots --out " + mc.string());
+  const coopnav::test::TestDir mc_dir("cli_disc_mc"), pr_dir("cli_disc_run"), lossy_dir("cli_disc_lossy");
+  const fs::path &mc = mc_dir, &pr = pr_dir, &lossy = lossy_dir;
+  const auto a = run("mc " + scenario("vio_ci.yaml") + " --algorithms disc_vio --runs 2 -j 2 --no-plots --save-run 0 --out " +
+                     mc.string());
   ASSERT_EQ(a.status, 0) << a.output;
   const auto s = load(mc / "summary.json");
   EXPECT_EQ(s.at("algorithm"), "disc_vio");
-  EXPECT_TRUE(fs::exists(mc / "timeseries_disc_vio.csv"));
   ASSERT_EQ(s.at("robots").size(), 2u);
   for (const auto& [id, r] : s.at("robots").items()) {
     EXPECT_GT(r.at("frames").get<double>(), 100) << id;
@@ -191,7 +214,75 @@ TEST(CliVio, DiscVioRunsInProcessAndIsConservative) {
     EXPECT_LT(r.at("anees_pos").get<double>(), r.at("anees_bounds")[1].get<double>()) << id;
     EXPECT_LT(r.at("pos_rmse_m").get<double>(), 0.5) << id;
   }
-  const auto b = run("run " + scenario("vio_ci.yaml") + " --algorithms disc_vio --no-plots");
-  EXPECT_NE(b.status, 0);
-  EXPECT_NE(b.output.find("disc_vio runs in process only so far; run it with `coopnav mc`"), std::string::npos) << b.output;
+  const auto b = run("run " + scenario("vio_ci.yaml") + " --algorithms disc_vio --no-plots --out " + pr.string());
+  ASSERT_EQ(b.status, 0) << b.output;
+  // Under loss every lost message costs a repair period (0.2 s): the first 5 s of vio_ci, against its own mc run.
+  const fs::path short_scenario = short_vio_ci(lossy, 5);
+  const auto d = run("mc " + short_scenario.string() + " --algorithms disc_vio --runs 1 --no-plots --save-run 0 --out " +
+                     (lossy / "mc").string());
+  ASSERT_EQ(d.status, 0) << d.output;
+  const auto c = run("run " + short_scenario.string() + " --algorithms disc_vio --no-plots --qos " +
+                     std::string(COOPNAV_SOURCE_DIR) + "/configs/qos/profiles.xml:best_effort_udp --dds-loss 30 --out " +
+                     (lossy / "run").string());
+  ASSERT_EQ(c.status, 0) << c.output;
+  EXPECT_EQ(load(pr / "summary.json").at("processes").size(), 2u);  // no centre
+  std::size_t images = 0;
+  double sent_bytes = 0, sent_messages = 0;
+  long dropped = 0, repairs = 0;
+  for (const char* id : {"1", "2"}) {
+    const auto ref = estimate_columns(mc / "run_0" / ("agent_" + std::string(id)) / "vio.csv");
+    ASSERT_GT(ref.size(), 100u);
+    EXPECT_EQ(estimate_columns(pr / ("agent_" + std::string(id)) / "vio.csv"), ref)
+        << "robot " << id << ": the processes differ from the in-process team";
+    const auto short_ref = estimate_columns(lossy / "mc" / "run_0" / ("agent_" + std::string(id)) / "vio.csv");
+    EXPECT_GT(short_ref.size(), 30u);
+    EXPECT_EQ(estimate_columns(lossy / "run" / ("agent_" + std::string(id)) / "vio.csv"), short_ref)
+        << "robot " << id << ": the processes under 30 % loss differ from the in-process team";
+    images += ref.size();
+    const auto t = load(pr / ("agent_" + std::string(id)) / "traffic.json");
+    EXPECT_EQ(t.at("rejected_messages"), 0);
+    sent_bytes += t.at("sent_total").at("bytes").get<double>();
+    sent_messages += t.at("sent_total").at("messages").get<double>();
+    const auto l = load(lossy / "run" / ("agent_" + std::string(id)) / "traffic.json");
+    dropped += l.at("injected_loss").at("dropped").get<long>();
+    repairs += l.at("repair").at("requested").get<long>();
+  }
+  EXPECT_GT(dropped, 30);  // the loss was real, and the repairs made up for it
+  EXPECT_GT(repairs, 10);
+  std::printf("[figure] disc_vio over DDS: %zu robot-images equal in process (also under 30 %% loss: %ld RTPS "
+              "messages dropped, %ld repairs); each robot sent %.2f messages and %.1f kB per image\n",
+              images, dropped, repairs, sent_messages / static_cast<double>(images),
+              sent_bytes / 1e3 / static_cast<double>(images));
+}
+
+// CEC-VIO under best-effort QoS with 30 % of every process's RTPS messages dropped: a robot still waiting for its
+// correction sends its step's messages again, the centre answers a repeated message of the step it has done with
+// the correction again; the run equals the in-process team to the last printed digit (the first 3 s of vio_ci: a
+// state and a correction are 180 kB, three RTPS fragments, so most of them need a repair).
+TEST(CliVio, CecVioProcessesUnderThirtyPercentLossEqualTheInProcessTeam) {
+  COOPNAV_NEEDS_DATA(fs::exists(udel_gore()), "trajectory data absent: " << udel_gore().string());
+  const coopnav::test::TestDir dir_("cli_cec_lossy");
+  const fs::path& dir = dir_;
+  const fs::path short_scenario = short_vio_ci(dir, 3);
+  const auto a = run("mc " + short_scenario.string() + " --algorithms cec_vio --runs 1 --no-plots --save-run 0 --out " +
+                     (dir / "mc").string());
+  ASSERT_EQ(a.status, 0) << a.output;
+  const auto b = run("run " + short_scenario.string() + " --algorithms cec_vio --no-plots --qos " +
+                     std::string(COOPNAV_SOURCE_DIR) + "/configs/qos/profiles.xml:best_effort_udp --dds-loss 30 --out " +
+                     (dir / "run").string());
+  ASSERT_EQ(b.status, 0) << b.output;
+  long dropped = 0, repairs = 0;
+  for (const char* id : {"1", "2"}) {
+    const auto ref = estimate_columns(dir / "mc" / "run_0" / ("agent_" + std::string(id)) / "vio.csv");
+    EXPECT_GT(ref.size(), 20u);
+    EXPECT_EQ(estimate_columns(dir / "run" / ("agent_" + std::string(id)) / "vio.csv"), ref)
+        << "robot " << id << ": the processes under 30 % loss differ from the in-process team";
+    const auto t = load(dir / "run" / ("agent_" + std::string(id)) / "traffic.json");
+    dropped += t.at("injected_loss").at("dropped").get<long>();
+    repairs += t.at("repair").at("requested").get<long>();
+  }
+  EXPECT_GT(dropped, 30);
+  EXPECT_GT(repairs, 5);
+  std::printf("[figure] cec_vio over DDS under 30 %% loss: equal in process; %ld RTPS messages dropped by the agents, "
+              "%ld repairs\n", dropped, repairs);
 }

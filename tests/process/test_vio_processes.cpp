@@ -4,6 +4,8 @@
 // last state: its estimates then leave the cooperative ones but stay consistent with the truth.
 #include "process_test_support.hpp"
 
+#include <sstream>
+
 #include "../support/test_data.hpp"
 #include "coopnav/io/vio_scenario.hpp"
 #include "coopnav/vio_sim/evaluation.hpp"
@@ -62,5 +64,73 @@ TEST(VioProcessFaults, CecVioCentreKilledRobotsGoOnAsIndependentFilters) {
     std::printf("[figure] CEC-VIO centre SIGKILLed at step 60: robot %d alone from image %zu of %zu, worst position "
                 "error after %.3f m, mean position NEES %.2f\n",
                 id, first_alone, rows.size(), worst, nees);
+  }
+}
+
+// DISC-VIO as processes under a fault: robot 3's agent is SIGKILLed mid-run. Robots 1 and 2 must finish, say in their
+// logs that the neighbour is lost, have equalled the in-process team up to the kill, and go on cooperating between
+// themselves: no longer asking robot 3, still consistent with the truth.
+TEST(VioProcessFaults, DiscVioAgentKilledTheOthersStopAskingItAndGoOnConsistent) {
+  const auto traj = test::data_root() / "trajectories" / "udel_gore.txt";
+  COOPNAV_NEEDS_DATA(std::filesystem::exists(traj), "trajectory data absent: " << traj.string());
+  const test::TestDir out_dir("mp_disc_agent_kill");
+  const std::filesystem::path& out = out_dir;
+  // The first 12 s of vio_udel_gore (three robots), the trajectory named by its path.
+  const auto scenario = out / "vio_udel_gore_12s.yaml";
+  {
+    std::ifstream in(test::scenario_path("vio_udel_gore.yaml"));
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string yaml = text.str();
+    const auto at = yaml.find("trajectory: udel_gore");
+    ASSERT_NE(at, std::string::npos);
+    yaml.replace(at, 21, "trajectory: " + traj.string() + "\nduration: 12");
+    std::ofstream(scenario) << yaml;
+  }
+  process::LaunchSpec spec;
+  spec.bin_dir = std::string(COOPNAV_BINARY_DIR) + "/bin";
+  spec.scenario = scenario;
+  spec.algorithm = "disc_vio";
+  spec.robots = {1, 2, 3};
+  spec.out_dir = out / "run";
+  spec.domain = test::private_domain(43);
+  spec.log_level = "info";
+  spec.timeout = std::chrono::seconds(180);
+  spec.kill_robot = 3;
+  spec.kill_at_step = 50;
+  const auto team = vio_sim::make_team(io::load_vio_scenario(scenario), 0);
+  const long frames = static_cast<long>(team.sims.front().frames().size());
+  const auto result = process::launch_team(spec, frames);
+  ASSERT_TRUE(result.ok()) << test::failure_report(result, spec.out_dir);
+  const auto reference = vio_sim::run_team(team, "disc_vio");
+  for (std::size_t i = 0; i < 2; ++i) {
+    const int id = team.members[i].id;
+    const auto dir = spec.out_dir / ("agent_" + std::to_string(id));
+    const auto rows = vio_sim::read_records_csv(dir / "vio.csv");
+    const auto& ref = reference[i].records;
+    ASSERT_EQ(rows.size(), ref.size()) << "robot " << id << " did not finish its run";
+    std::size_t first_without = rows.size();
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      if (rows[k].p_est != ref[k].p_est || rows[k].q_est.coeffs() != ref[k].q_est.coeffs()) {
+        first_without = k;
+        break;
+      }
+    }
+    EXPECT_GE(first_without, 45u) << "robot " << id << ": differed from the team before the kill";
+    ASSERT_LT(first_without, rows.size()) << "robot " << id << ": the kill changed nothing";
+    double nees = 0, worst = 0;
+    for (std::size_t k = first_without; k < rows.size(); ++k) {
+      nees += rows[k].nees_pos;
+      worst = std::max(worst, rows[k].pos_err_m);
+    }
+    nees /= static_cast<double>(rows.size() - first_without);
+    EXPECT_LT(worst, 0.5) << "robot " << id;
+    EXPECT_LT(nees, 3 * 3.0) << "robot " << id << ": its 3-dof position NEES should stay near 3 or below (CI)";
+    std::ifstream log(dir / "agent.log");
+    const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("DISC-VIO neighbour 3 lost"), std::string::npos) << "robot " << id;
+    std::printf("[figure] DISC-VIO robot 3 SIGKILLed at step 50: robot %d without it from image %zu of %zu, worst "
+                "position error after %.3f m, mean position NEES %.2f\n",
+                id, first_without, rows.size(), worst, nees);
   }
 }

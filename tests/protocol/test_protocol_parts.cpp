@@ -165,7 +165,9 @@ TEST(AlgorithmRegistry, NamesAliasesAndPropertiesComeFromTheRegistrationLines) {
     EXPECT_FALSE(names.count(a.name())) << a.name() << " listed as both planar and visual-inertial";
   }
   EXPECT_EQ(vio_names, (std::set<std::string>{"msckf", "cec_vio", "disc_vio"}));
-  EXPECT_FALSE(algorithm("disc_vio").distributed());
+  EXPECT_TRUE(algorithm("disc_vio").distributed());
+  EXPECT_FALSE(algorithm("disc_vio").needs_fusion_center());  // no centre: the robots talk to each other
+  EXPECT_FALSE(algorithm("disc_vio").standalone());
   EXPECT_TRUE(algorithm("msckf").standalone());
   EXPECT_EQ(algorithm("independent"), algorithm("msckf"));
   EXPECT_TRUE(algorithm("cec_vio").needs_fusion_center());

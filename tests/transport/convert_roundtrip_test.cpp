@@ -276,9 +276,16 @@ TEST(RoundTrip, VioMessages) {
 
   msg::FeatureRequest q;
   header(q);
-  q.target(3);
-  q.feature_ids({5, 6, 7});
-  EXPECT_EQ(through_cdr(q).feature_ids(), q.feature_ids());
+  msg::FeatureAsk ask;
+  ask.target(3);
+  ask.feature_id(1ull << 40);
+  ask.stamps({0.1, 0.2});
+  q.asks({ask});
+  const auto rq = through_cdr(q);
+  ASSERT_EQ(rq.asks().size(), 1u);
+  EXPECT_EQ(rq.asks()[0].target(), 3u);
+  EXPECT_EQ(rq.asks()[0].feature_id(), 1ull << 40);
+  EXPECT_EQ(rq.asks()[0].stamps(), ask.stamps());
 
   msg::CloneWindow w;
   header(w);
@@ -314,22 +321,34 @@ TEST(RoundTrip, VioMessages) {
   EXPECT_EQ(rcc.target(), 2u);
   expect_same(sigma, rcc.sigma()[0]);
 
-  msg::FeatureConstraint fc;
-  header(fc);
-  fc.requester(1);
-  fc.feature_id(99);
-  const auto res = random_vector(5);
-  const auto Hx = random_matrix(5, 12), Hf = random_matrix(5, 3), Pc = random_matrix(12, 12);
-  fc.residual(to_std(res));
-  fc.H_x(to_msg(Hx));
-  fc.H_f(to_msg(Hf));
-  fc.P(to_msg(Pc));
-  fc.noise_sigma(1.0 / 460);
-  const auto rfc = through_cdr(fc);
-  expect_same(res, rfc.residual());
-  expect_same(Hx, rfc.H_x());
-  expect_same(Hf, rfc.H_f());
-  expect_same(Pc, rfc.P());
+  msg::NeighbourReply nr;
+  header(nr);
+  nr.requester(1);
+  msg::ReplyCamera cam;
+  const auto cam_cal = random_vector(16);
+  cam.calibration(to_std(cam_cal));
+  cam.model(1);
+  cam.estimate_intrinsics(true);
+  nr.cameras({cam});
+  const auto stamps = random_vector(2), cp = random_vector(14);
+  nr.clone_stamps(to_std(stamps));
+  nr.clone_poses(to_std(cp));
+  msg::ReplyTrack tr;
+  tr.feature_id(99);
+  const auto uv = random_vector(4);
+  tr.stamps(to_std(stamps));
+  tr.cameras({0, 0});
+  tr.uv(to_std(uv));
+  nr.tracks({tr});
+  const auto Pr = random_matrix(26, 26);
+  nr.P(to_msg(Pr));
+  const auto rnr = through_cdr(nr);
+  expect_same(cam_cal, rnr.cameras()[0].calibration());
+  EXPECT_EQ(rnr.cameras()[0].model(), 1);
+  expect_same(cp, rnr.clone_poses());
+  expect_same(uv, rnr.tracks()[0].uv());
+  EXPECT_EQ(rnr.tracks()[0].feature_id(), 99u);
+  expect_same(Pr, rnr.P());
 }
 
 TEST(RoundTrip, GraphMessages) {

@@ -19,3 +19,5 @@ coopnav_add_gtest(NAME test_cec_vio_nodes SOURCES test_cec_vio_nodes.cpp LIBS co
 coopnav_add_gtest(NAME test_cec_vio SOURCES test_cec_vio.cpp LIBS coopnav_vio coopnav_models TIMEOUT 120)
 coopnav_add_gtest(NAME test_cec_vio_team SOURCES test_cec_vio_team.cpp LIBS coopnav_vio_sim coopnav_io TIMEOUT 300)
 coopnav_add_gtest(NAME test_disc_vio SOURCES test_disc_vio.cpp LIBS coopnav_vio_sim coopnav_io coopnav_models TIMEOUT 120)
+coopnav_add_gtest(NAME test_disc_vio_nodes SOURCES test_disc_vio_nodes.cpp LIBS coopnav_vio_sim coopnav_protocol coopnav_sim coopnav_io coopnav_eval
+  TIMEOUT 240)

@@ -6,6 +6,8 @@
 // estimate changes.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "coopnav/io/vio_scenario.hpp"
 #include "coopnav/protocol/algorithm.hpp"
 #include "coopnav/protocol/cec_vio_node.hpp"
@@ -52,6 +54,46 @@ TEST(CecVioNodes, ThreeRobotsAndACentreOnTheBusEqualTheInProcessMathBitForBit) {
   }
   EXPECT_GT(compared, 90);  // 3 robots x ~38 images
   EXPECT_GT(used, 500);     // features were used: the updates happened on both paths
+}
+
+// Best-effort QoS: 30 % of the deliveries dropped (seeded). The robots send their step's messages again while they
+// wait, the centre answers a repeated message of the step it has done with the correction again: the run is the run
+// without loss, bit for bit.
+TEST(CecVioNodes, UnderThirtyPercentLossTheRepairsMakeItTheSameRunToTheLastBit) {
+  REQUIRE_DATA(vio_test::traj("udel_gore"));
+  const auto team = udel_gore(3.0);
+  const auto in = vio_sim::run_input(team);
+  using Trace = std::map<int, std::vector<std::pair<Eigen::Vector3d, Eigen::MatrixXd>>>;
+  const auto run = [&](const protocol::InProcessFaults& faults, long* repair_rounds) {
+    Trace t;
+    const auto r = protocol::run_team_in_process(in, protocol::algorithm("cec_vio"), faults,
+                                                 [&](int id, const protocol::AgentNode& node) {
+      const auto& n = dynamic_cast<const protocol::CecVioNode&>(node);
+      t[id].emplace_back(n.state().imu.p_G_I, n.state().P);
+    });
+    *repair_rounds = r.repair_rounds;
+    return t;
+  };
+  long clean_rounds = 0, lossy_rounds = 0;
+  const Trace clean = run({}, &clean_rounds);
+  protocol::InProcessFaults faults;
+  std::mt19937_64 rng(11);
+  std::bernoulli_distribution lose(0.3);
+  long dropped = 0;
+  faults.drop = [&](int, int, std::string_view) { return lose(rng) ? (++dropped, true) : false; };
+  faults.max_repair_rounds = 200;
+  const Trace lossy = run(faults, &lossy_rounds);
+  EXPECT_EQ(clean_rounds, 0);
+  EXPECT_GT(lossy_rounds, 10);
+  EXPECT_GT(dropped, 50);
+  ASSERT_EQ(lossy.size(), 3u);
+  for (const auto& [id, steps] : clean) {
+    ASSERT_EQ(lossy.at(id).size(), steps.size()) << "robot " << id;
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      ASSERT_EQ(lossy.at(id)[k].first, steps[k].first) << "robot " << id << " step " << k + 1;
+      ASSERT_EQ(lossy.at(id)[k].second, steps[k].second) << "robot " << id << " step " << k + 1;
+    }
+  }
 }
 
 namespace {

@@ -40,6 +40,7 @@ struct VioRunOptions {
   int timeout_s = 1800;
   std::string log_level = "warn";
   int centre_on = 0;  ///< the centre in agent R's process (0: coopnav-fusion-center)
+  double dds_loss = 0.0;  ///< --dds-loss of every process
 };
 void run_vio_processes(const VioRunOptions& options);
 

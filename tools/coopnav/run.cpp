@@ -51,6 +51,7 @@ struct RunOptions {
   std::string fault_plan;  ///< a fault plan (configs/faults/README.md)
   std::string compare_to;  ///< a reference run directory (--compare-to): deviations written to summary.json
   int centre_on = 0;       ///< VIO: the centre in agent R's process (--centre-on)
+  double dds_loss = 0.0;   ///< every process drops this % of its outgoing RTPS messages (--dds-loss)
 };
 
 std::string netns_script() { return std::string(COOPNAV_SOURCE_DIR) + "/deploy/netns.sh"; }
@@ -281,6 +282,10 @@ nlohmann::json run_one(const RunOptions& o, const std::string& requested, const 
     injector = std::make_unique<process::FaultInjector>(*plan, layout, dir / "faults.log");
     spec.on_tick = [&injector](process::TeamControl& team) { injector->tick(team); };
   }
+  if (o.dds_loss > 0) {
+    spec.extra_agent_args.insert(spec.extra_agent_args.end(), {"--dds-loss", std::to_string(o.dds_loss)});
+    spec.center_args.insert(spec.center_args.end(), {"--dds-loss", std::to_string(o.dds_loss)});
+  }
   if (!o.security.empty()) {
     const std::string abs = std::filesystem::absolute(o.security).string();
     spec.extra_agent_args.insert(spec.extra_agent_args.end(), {"--dds-security", abs});
@@ -454,6 +459,10 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--pace", o->pace, "0: lockstep as fast as possible; f > 0: real time x f");
   cmd->add_option("--centre-on", o->centre_on,
                   "VIO scenarios (cec_vio): the centre runs in agent R's process instead of coopnav-fusion-center");
+  cmd->add_option("--dds-loss", o->dds_loss,
+                  "every process drops this % of its outgoing RTPS messages (Fast DDS test transport; a UDP profile, "
+                  "e.g. --qos configs/qos/profiles.xml:best_effort_udp)")
+      ->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--timeout", o->timeout_s, "kill everything after this many seconds");
   cmd->add_option("--agent-log-level", o->log_level, "log level of the processes");
   cmd->add_flag("!--no-plots", o->plots, "skip the plots");
@@ -481,7 +490,7 @@ void add_run_command(CLI::App& app) {
       std::string algs;
       for (const auto& a : o->algorithms) algs += (algs.empty() ? "" : ",") + a;
       run_vio_processes(VioRunOptions{o->source.scenario, algs, o->qos, o->out, o->source.run, o->pace, o->plots,
-                                      o->timeout_s, o->log_level, o->centre_on});
+                                      o->timeout_s, o->log_level, o->centre_on, o->dds_loss});
       return;
     }
     const auto source = process::load_team_source(o->source);  // fails early, with the file's error

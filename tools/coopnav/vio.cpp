@@ -68,8 +68,8 @@ RunOutcome run_once(const io::VioScenario& s, std::uint64_t run, const fs::path&
   const vio_sim::VioTeam team = vio_sim::make_team(s, run);
   const double sim_s = std::chrono::duration<double>(Clock::now() - t0).count() / static_cast<double>(team.sims.size());
   t0 = Clock::now();
-  // The team runner, one node per robot (+ a centre); DISC-VIO has no nodes yet: its in-process team run.
-  auto results = algorithm.distributed() ? vio_sim::run_team(team, algorithm.name()) : vio_sim::run_disc_team(team);
+  // The team runner, one node per robot (+ a centre), as the processes run them.
+  auto results = vio_sim::run_team(team, algorithm.name());
   const double run_s = std::chrono::duration<double>(Clock::now() - t0).count() / static_cast<double>(team.sims.size());
   RunOutcome out;
   for (std::size_t i = 0; i < team.sims.size(); ++i) {
@@ -174,8 +174,6 @@ void run_vio_mc(const McOptions& o) {
 
 void run_vio_processes(const VioRunOptions& o) {
   const auto algorithm = vio_algorithm(o.algorithms);
-  if (!algorithm.distributed())
-    throw std::invalid_argument(algorithm.name() + " runs in process only so far; run it with `coopnav mc`");
   const io::VioScenario s = io::load_vio_scenario(o.scenario);
   const fs::path out = o.out.empty() ? fs::path("runs") / ("run_" + s.name + "_" + utc_stamp("%Y%m%d-%H%M%S")) : fs::path(o.out);
   fs::remove_all(out);
@@ -194,6 +192,10 @@ void run_vio_processes(const VioRunOptions& o) {
     if (std::find(ids.begin(), ids.end(), o.centre_on) == ids.end())
       throw std::invalid_argument("--centre-on " + std::to_string(o.centre_on) + ": no such robot in the scenario");
     spec.extra_agent_args = {"--centre-on", std::to_string(o.centre_on)};
+  }
+  if (o.dds_loss > 0) {
+    for (auto* args : {&spec.extra_agent_args, &spec.center_args})
+      args->insert(args->end(), {"--dds-loss", std::to_string(o.dds_loss)});
   }
   spec.robots = s.robot_ids();
   spec.out_dir = out;

@@ -1,5 +1,7 @@
 #include "coopnav/process/process.hpp"
 
+#include <sys/resource.h>
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -84,6 +86,12 @@ void setup_logging(const std::string& level, const std::filesystem::path& file, 
   logger->set_level(spdlog::level::from_str(level));
   logger->flush_on(spdlog::level::info);
   spdlog::set_default_logger(logger);
+}
+
+double peak_rss_mb() {
+  struct rusage u {};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // kB on Linux
 }
 
 void bound_teardown(std::chrono::seconds limit, int exit_code) {

@@ -25,9 +25,8 @@ const std::vector<AlgorithmSpec>& algorithm_registry() {
        &make_msckf_node, nullptr, Sensors::VisualInertial, true},
       {"cec_vio", {}, "CEC-VIO (Zhu et al. Sec. III): centralized-equivalent cooperative VIO, the update at a centre",
        true, &make_cec_vio_node, nullptr, Sensors::VisualInertial, false, &make_cec_vio_centre_node},
-      // No nodes yet: `coopnav mc` runs it in process (vio_sim::run_disc_team), `coopnav run` refuses it.
       {"disc_vio", {}, "DISC-VIO (Zhu et al. Sec. IV): each robot its own state, covariance intersection with its "
-       "neighbours (in process only so far)", false, nullptr, nullptr, Sensors::VisualInertial, false},
+       "neighbours' replies, no centre", false, &make_disc_vio_node, nullptr, Sensors::VisualInertial, false},
   };
   return registry;
 }

@@ -69,19 +69,16 @@ void CecVioNode::start_frame(SensorFrame frame) {
     vio::cec_augment_clone(state_, factors_, image.cam, image.t_cam, w_hat);                   // (15)
     ms_propagation_ = ms_since(t0);
   }
-  msg::FeatureFrame features;
-  for (const auto& o : image.observations) {
-    msg::FeatureObservation m;
-    m.feature_id(o.id);
-    m.camera(static_cast<uint32_t>(image.cam));
-    m.u(o.uv.x());
-    m.v(o.uv.y());
-    features.features().push_back(std::move(m));
-  }
+  msg::FeatureFrame features = to_msg(image);
+  features.imaged(imaged_);
+  features.oldest_clone(state_.clones.empty() ? 0.0 : state_.clones.front().t_cam);
+  sent_features_ = features;
   out_.publish(features, step_, image.t_cam);
   msg::CecVioState st;
   st.window(to_msg(state_));
   to_msg(factors_, st.factor_ids(), st.sigma());
+  st.stamp(state_.time);
+  sent_state_ = st;
   waiting_ = true;
   out_.publish(st, step_, state_.time);
   early_.erase(early_.begin(), early_.lower_bound(step_));
@@ -163,6 +160,13 @@ void CecVioNode::peer_lost(int id) {
   }
 }
 
+void CecVioNode::request_repair() {
+  if (!waiting_ || fallback_) return;
+  ++repair_.requested;
+  out_.publish(sent_features_, step_, sent_features_.stamp());
+  out_.publish(sent_state_, step_, sent_state_.stamp());
+}
+
 std::string CecVioNode::status() const {
   return "robot " + std::to_string(id_) + " cec_vio at step " + std::to_string(step_) +
          (fallback_ ? " (alone: centre lost)" : waiting_ ? ": waiting for the centre's correction" : ": done");
@@ -187,15 +191,21 @@ CecVioCentreNode::CecVioCentreNode(const data::RunInput& input, long step0, tran
     layout_.emplace(id, r.initial);
     live_.insert(id);
   }
-  validator.subscribe<msg::FeatureFrame>(bus, [this](const msg::FeatureFrame& m) {
+  // A robot's message of the step just done is a repair (its correction was lost): send the correction again.
+  const auto repair = [this](int id, long step) {
+    auto it = sent_.find(id);
+    if (step == step_ && it != sent_.end() && it->second.step() == step) out_.publish(it->second, step, it->second.stamp());
+  };
+  validator.subscribe<msg::FeatureFrame>(bus, [this, repair](const msg::FeatureFrame& m) {
     const int id = static_cast<int>(m.sender());
-    if (!live_.count(id) || m.step() <= step_) return;
+    if (!live_.count(id)) return;
+    if (m.step() <= step_) return repair(id, m.step());
     pending_[m.step()][id].features = m;
     advance();
   });
   validator.subscribe<msg::CecVioState>(bus, [this](const msg::CecVioState& m) {
     const int id = static_cast<int>(m.sender());
-    if (!live_.count(id) || m.step() <= step_) return;
+    if (!live_.count(id) || m.step() <= step_) return;  // (the FeatureFrame of a repair asks for the correction)
     pending_[m.step()][id].state = m;
     advance();
   });
@@ -294,6 +304,9 @@ void CecVioCentreNode::advance() {
       c.features_used(static_cast<uint32_t>(stats.features_used));
       c.features_rejected(static_cast<uint32_t>(stats.rejected_chi2 + stats.rejected_triangulation));
       c.features_rejected_chi2(static_cast<uint32_t>(stats.rejected_chi2));
+      c.stamp(s.time);
+      c.step(k);
+      sent_[id] = c;
       out_.publish(c, k, s.time);
       // The robot marginalizes down to its window next; observations older than its oldest clone are no use.
       if (windows.count(id)) {

@@ -32,6 +32,27 @@ bool finite(const std::vector<double>& v) {
   }
   return true;
 }
+/// A clone's pose and first estimate, appended as q(4) p(3) to each list.
+void put_clone(const vio::Clone& c, std::vector<double>& stamps, std::vector<double>& poses, std::vector<double>& fej) {
+  stamps.push_back(c.t_cam);
+  poses.insert(poses.end(), c.q_I_G.data(), c.q_I_G.data() + 4);
+  poses.insert(poses.end(), c.p_G_I.data(), c.p_G_I.data() + 3);
+  fej.insert(fej.end(), c.q_I_G_fej.data(), c.q_I_G_fej.data() + 4);
+  fej.insert(fej.end(), c.p_G_I_fej.data(), c.p_G_I_fej.data() + 3);
+}
+/// Clone k of the lists (sizes checked by the caller).
+vio::Clone get_clone(const std::vector<double>& stamps, const std::vector<double>& poses, const std::vector<double>& fej,
+                     std::size_t k) {
+  vio::Clone c;
+  c.t_cam = stamps[k];
+  const double* p = poses.data() + kPoseValues * k;
+  const double* f = fej.data() + kPoseValues * k;
+  c.q_I_G = Eigen::Map<const Eigen::Vector4d>(p);
+  c.p_G_I = Eigen::Map<const Eigen::Vector3d>(p + 4);
+  c.q_I_G_fej = Eigen::Map<const Eigen::Vector4d>(f);
+  c.p_G_I_fej = Eigen::Map<const Eigen::Vector3d>(f + 4);
+  return c;
+}
 void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("VIO state message: " + what);
 }
@@ -49,13 +70,7 @@ msg::CloneWindow to_msg(const vio::State& s) {
     w.calibration().insert(w.calibration().end(), c.p_C_I.data(), c.p_C_I.data() + 3);
     w.calibration().insert(w.calibration().end(), c.zeta.data(), c.zeta.data() + 8);
   }
-  for (const auto& c : s.clones) {
-    w.clone_stamps().push_back(c.t_cam);
-    w.clone_poses().insert(w.clone_poses().end(), c.q_I_G.data(), c.q_I_G.data() + 4);
-    w.clone_poses().insert(w.clone_poses().end(), c.p_G_I.data(), c.p_G_I.data() + 3);
-    w.clone_poses_fej().insert(w.clone_poses_fej().end(), c.q_I_G_fej.data(), c.q_I_G_fej.data() + 4);
-    w.clone_poses_fej().insert(w.clone_poses_fej().end(), c.p_G_I_fej.data(), c.p_G_I_fej.data() + 3);
-  }
+  for (const auto& c : s.clones) put_clone(c, w.clone_stamps(), w.clone_poses(), w.clone_poses_fej());
   w.P(protocol::to_msg(s.P));
   return w;
 }
@@ -84,17 +99,7 @@ vio::State from_msg(const msg::CloneWindow& w, const vio::State& layout) {
     s.cams[c].p_C_I = Eigen::Map<const Eigen::Vector3d>(v + 5);
     s.cams[c].zeta = Eigen::Map<const vio::Intrinsics>(v + 8);
   }
-  for (std::size_t k = 0; k < clones; ++k) {
-    vio::Clone c;
-    c.t_cam = w.clone_stamps()[k];
-    const double* p = w.clone_poses().data() + kPoseValues * k;
-    const double* f = w.clone_poses_fej().data() + kPoseValues * k;
-    c.q_I_G = Eigen::Map<const Eigen::Vector4d>(p);
-    c.p_G_I = Eigen::Map<const Eigen::Vector3d>(p + 4);
-    c.q_I_G_fej = Eigen::Map<const Eigen::Vector4d>(f);
-    c.p_G_I_fej = Eigen::Map<const Eigen::Vector3d>(f + 4);
-    s.clones.push_back(c);
-  }
+  for (std::size_t k = 0; k < clones; ++k) s.clones.push_back(get_clone(w.clone_stamps(), w.clone_poses(), w.clone_poses_fej(), k));
   require(well_formed(w.P()), "P's data is not rows x cols");
   require(w.P().rows() == static_cast<uint32_t>(s.size()) && w.P().cols() == static_cast<uint32_t>(s.size()),
           "P is " + std::to_string(w.P().rows()) + "x" + std::to_string(w.P().cols()) + " for a state of " +
@@ -125,6 +130,124 @@ vio::CrossFactors factors_from_msg(const std::vector<uint32_t>& ids, const std::
     f.set(j, to_eigen(sigma[k]));
   }
   return f;
+}
+
+msg::FeatureFrame to_msg(const vio::CameraFrame& image) {
+  msg::FeatureFrame f;
+  f.stamp(image.t_cam);
+  for (const auto& o : image.observations) {
+    msg::FeatureObservation m;
+    m.feature_id(o.id);
+    m.camera(static_cast<uint32_t>(image.cam));
+    m.u(o.uv.x());
+    m.v(o.uv.y());
+    f.features().push_back(std::move(m));
+  }
+  return f;
+}
+
+msg::NeighbourReply to_msg(const vio::NeighbourReply& r) {
+  msg::NeighbourReply m;
+  for (std::size_t c = 0; c < r.cams.size(); ++c) {
+    const auto& cam = r.cams[c];
+    msg::ReplyCamera mc;
+    auto& v = mc.calibration();
+    v.push_back(cam.t_offset);
+    v.insert(v.end(), cam.q_C_I.data(), cam.q_C_I.data() + 4);
+    v.insert(v.end(), cam.p_C_I.data(), cam.p_C_I.data() + 3);
+    v.insert(v.end(), cam.zeta.data(), cam.zeta.data() + 8);
+    mc.model(cam.model == vio::DistortionModel::kEquidistant ? 1 : 0);
+    mc.width(static_cast<uint32_t>(cam.width));
+    mc.height(static_cast<uint32_t>(cam.height));
+    if (c < r.cam_options.size()) {
+      mc.estimate_time_offset(r.cam_options[c].estimate_time_offset);
+      mc.estimate_extrinsics(r.cam_options[c].estimate_extrinsics);
+      mc.estimate_intrinsics(r.cam_options[c].estimate_intrinsics);
+    }
+    m.cameras().push_back(std::move(mc));
+  }
+  for (const auto& c : r.clones) put_clone(c, m.clone_stamps(), m.clone_poses(), m.clone_poses_fej());
+  for (const auto& t : r.tracks) {
+    msg::ReplyTrack mt;
+    mt.feature_id(t.id);
+    for (const auto& o : t.obs) {
+      mt.stamps().push_back(o.t_cam);
+      mt.cameras().push_back(static_cast<uint32_t>(o.cam));
+      mt.uv().push_back(o.uv.x());
+      mt.uv().push_back(o.uv.y());
+    }
+    m.tracks().push_back(std::move(mt));
+  }
+  m.P(protocol::to_msg(r.P));
+  return m;
+}
+
+vio::NeighbourReply reply_from_msg(const msg::NeighbourReply& m) {
+  const auto need = [](bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument("neighbour reply: " + what);
+  };
+  vio::NeighbourReply r;
+  r.robot = static_cast<int>(m.sender());
+  for (std::size_t c = 0; c < m.cameras().size(); ++c) {
+    const auto& mc = m.cameras()[c];
+    need(mc.calibration().size() == kCalibValues && finite(mc.calibration()),
+         "camera " + std::to_string(c) + ": calibration is not 16 finite values");
+    need(mc.model() <= 1, "camera " + std::to_string(c) + ": unknown distortion model " + std::to_string(mc.model()));
+    vio::CameraCalib cam;
+    const double* v = mc.calibration().data();
+    cam.t_offset = v[0];
+    cam.q_C_I = Eigen::Map<const Eigen::Vector4d>(v + 1);
+    cam.p_C_I = Eigen::Map<const Eigen::Vector3d>(v + 5);
+    cam.zeta = Eigen::Map<const vio::Intrinsics>(v + 8);
+    cam.model = mc.model() == 1 ? vio::DistortionModel::kEquidistant : vio::DistortionModel::kRadTan;
+    cam.width = static_cast<int>(mc.width());
+    cam.height = static_cast<int>(mc.height());
+    r.cams.push_back(cam);
+    r.cam_options.push_back({mc.estimate_time_offset(), mc.estimate_extrinsics(), mc.estimate_intrinsics()});
+  }
+  const std::size_t clones = m.clone_stamps().size();
+  need(m.clone_poses().size() == kPoseValues * clones && m.clone_poses_fej().size() == kPoseValues * clones,
+       "clone poses are not 7 values per clone stamp");
+  need(finite(m.clone_stamps()) && finite(m.clone_poses()) && finite(m.clone_poses_fej()), "a clone value is not finite");
+  for (std::size_t k = 0; k < clones; ++k) r.clones.push_back(get_clone(m.clone_stamps(), m.clone_poses(), m.clone_poses_fej(), k));
+  for (const auto& mt : m.tracks()) {
+    const std::size_t n = mt.stamps().size();
+    need(mt.cameras().size() == n && mt.uv().size() == 2 * n,
+         "track of feature " + std::to_string(mt.feature_id()) + ": stamps, cameras and uv differ in length");
+    need(finite(mt.stamps()) && finite(mt.uv()), "track of feature " + std::to_string(mt.feature_id()) + " is not finite");
+    vio::FeatureTrack t;
+    t.id = mt.feature_id();
+    for (std::size_t k = 0; k < n; ++k) {
+      t.obs.push_back({mt.stamps()[k], static_cast<int>(mt.cameras()[k]), Eigen::Vector2d(mt.uv()[2 * k], mt.uv()[2 * k + 1])});
+    }
+    r.tracks.push_back(std::move(t));
+  }
+  need(well_formed(m.P()) && finite(m.P().data()), "P is not a finite rows x cols matrix");
+  r.P = to_eigen(m.P());
+  return r;
+}
+
+msg::FeatureRequest to_msg(const std::map<int, std::vector<vio::FeatureRequest>>& asks) {
+  msg::FeatureRequest m;
+  for (const auto& [target, list] : asks) {
+    for (const auto& a : list) {
+      msg::FeatureAsk ma;
+      ma.target(static_cast<uint32_t>(target));
+      ma.feature_id(a.feature);
+      ma.stamps(a.stamps);
+      m.asks().push_back(std::move(ma));
+    }
+  }
+  return m;
+}
+
+std::map<int, std::vector<vio::FeatureRequest>> requests_from_msg(const msg::FeatureRequest& m) {
+  std::map<int, std::vector<vio::FeatureRequest>> out;
+  for (const auto& a : m.asks()) {
+    if (!finite(a.stamps())) throw std::invalid_argument("feature request: stamps of feature " + std::to_string(a.feature_id()) + " are not finite");
+    out[static_cast<int>(a.target())].push_back({a.feature_id(), a.stamps()});
+  }
+  return out;
 }
 
 }  // namespace coopnav::protocol

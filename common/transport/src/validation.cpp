@@ -481,13 +481,19 @@ std::optional<Rejection> MessageValidator::check_body(const msg::FeatureFrame& m
     if (!std::isfinite(f.u()) || !std::isfinite(f.v())) return fail(reject::kNotFinite, "feature coordinates");
     COOPNAV_TRY(c.length(f.descriptor(), "descriptor"));
   }
+  if (!std::isfinite(m.oldest_clone())) return fail(reject::kNotFinite, "oldest_clone");
+  if (m.imaged() && m.oldest_clone() > m.stamp()) return fail(reject::kBadValue, "oldest_clone after the image");
   return {};
 }
 
 std::optional<Rejection> MessageValidator::check_body(const msg::FeatureRequest& m) const {
   Checker c(limits_);
-  COOPNAV_TRY(robot(team_, m.target(), "target"));
-  COOPNAV_TRY(c.length(m.feature_ids(), "feature_ids"));
+  COOPNAV_TRY(c.length(m.asks(), "asks"));
+  for (std::size_t i = 0; i < m.asks().size(); ++i) {
+    COOPNAV_TRY(robot(team_, m.asks()[i].target(), Name("asks", i).str() + ".target"));
+    if (m.asks()[i].target() == m.sender()) return fail(reject::kBadValue, Name("asks", i).str() + ".target is the sender");
+    COOPNAV_TRY(c.vector(m.asks()[i].stamps(), -1, Name("asks", i).str() + ".stamps"));
+  }
   return {};
 }
 
@@ -530,16 +536,31 @@ std::optional<Rejection> MessageValidator::check_body(const msg::CecVioCorrectio
   return {};
 }
 
-std::optional<Rejection> MessageValidator::check_body(const msg::FeatureConstraint& m) const {
+// The reply's sizes and values; its meaning (clones increasing, observations at its clones, P's size for its
+// cameras and clones, symmetry) is checked by vio::validate_reply after the wire form is decoded.
+std::optional<Rejection> MessageValidator::check_body(const msg::NeighbourReply& m) const {
   Checker c(limits_);
   COOPNAV_TRY(robot(team_, m.requester(), "requester"));
-  const long rows = static_cast<long>(m.residual().size());
-  COOPNAV_TRY(c.vector(m.residual(), -1, "residual"));
-  COOPNAV_TRY(c.matrix(m.H_x(), rows, -1, "H_x"));
-  COOPNAV_TRY(c.matrix(m.H_f(), rows, 3, "H_f"));
-  COOPNAV_TRY(c.matrix(m.P(), m.H_x().cols(), m.H_x().cols(), "P"));
+  COOPNAV_TRY(c.length(m.cameras(), "cameras"));
+  for (std::size_t i = 0; i < m.cameras().size(); ++i) {
+    COOPNAV_TRY(c.vector(m.cameras()[i].calibration(), 16, Name("cameras", i).str() + ".calibration"));
+    if (m.cameras()[i].model() > 1) return fail(reject::kBadValue, Name("cameras", i).str() + ".model");
+  }
+  const long clones = static_cast<long>(m.clone_stamps().size());
   COOPNAV_TRY(c.vector(m.clone_stamps(), -1, "clone_stamps"));
-  if (!(m.noise_sigma() > 0) || !std::isfinite(m.noise_sigma())) return fail(reject::kBadValue, "noise_sigma");
+  COOPNAV_TRY(c.vector(m.clone_poses(), 7 * clones, "clone_poses"));
+  COOPNAV_TRY(c.vector(m.clone_poses_fej(), 7 * clones, "clone_poses_fej"));
+  COOPNAV_TRY(c.length(m.tracks(), "tracks"));
+  for (std::size_t i = 0; i < m.tracks().size(); ++i) {
+    const auto& t = m.tracks()[i];
+    const long n = static_cast<long>(t.stamps().size());
+    COOPNAV_TRY(c.vector(t.stamps(), -1, Name("tracks", i).str() + ".stamps"));
+    COOPNAV_TRY(c.length(t.cameras(), Name("tracks", i).str() + ".cameras"));
+    if (static_cast<long>(t.cameras().size()) != n) return fail(reject::kWrongSize, Name("tracks", i).str() + ".cameras");
+    COOPNAV_TRY(c.vector(t.uv(), 2 * n, Name("tracks", i).str() + ".uv"));
+  }
+  COOPNAV_TRY(c.matrix(m.P(), -1, -1, "P"));
+  if (m.P().rows() != m.P().cols()) return fail(reject::kWrongSize, "P is not square");
   return {};
 }
 

@@ -51,6 +51,9 @@ void setup_logging(const std::string& level, const std::filesystem::path& file =
 /// killed it, after peers had been SIGKILLed (Fast DDS 2.9.1; RELIABILITY.md).
 void bound_teardown(std::chrono::seconds limit, int exit_code);
 
+/// The process's peak resident memory so far (getrusage ru_maxrss), MB, for traffic.json.
+double peak_rss_mb();
+
 /// This process's incarnation (its start, Unix seconds), strictly greater than the one recorded in
 /// DIR/incarnation by a previous run of the same robot (a restart within the same second gets +1); records it.
 std::uint32_t next_incarnation(const std::filesystem::path& dir);

@@ -90,6 +90,7 @@ std::unique_ptr<AgentNode> make_imdcl_row_node(NodeSetup setup);
 std::unique_ptr<AgentNode> make_ci_node(NodeSetup setup);
 std::unique_ptr<AgentNode> make_msckf_node(NodeSetup setup);
 std::unique_ptr<AgentNode> make_cec_vio_node(NodeSetup setup);
+std::unique_ptr<AgentNode> make_disc_vio_node(NodeSetup setup);
 std::unique_ptr<CenterNode> make_fusion_center_node(CenterSetup setup);
 std::unique_ptr<CenterNode> make_cec_vio_centre_node(CenterSetup setup);
 

@@ -38,6 +38,10 @@ public:
   bool step_done() const override { return !waiting_; }
   StepEstimate estimate() const override { return imu_estimate(state(), step_); }
   void peer_lost(int id) override;
+  /// Best-effort QoS: still waiting for the correction, it sends this step's FeatureFrame and CecVioState again;
+  /// the centre answers a step it has done with the robot's correction again, and stores the others.
+  void request_repair() override;
+  RepairStats repair_stats() const override { return repair_; }
   std::string status() const override;
   long gate_rejections() const override { return 0; }  // the centre gates
 
@@ -69,6 +73,9 @@ private:
   std::map<long, msg::CecVioCorrection> early_;  ///< corrections for steps not started yet
   std::unique_ptr<vio::VioEstimator> fallback_;   ///< the centre is lost: an independent MSCKF from the last state
   long rejected_ = 0;
+  msg::FeatureFrame sent_features_;  ///< this step's messages, for a repair
+  msg::CecVioState sent_state_;
+  RepairStats repair_;
 };
 
 /// The centering node of CEC-VIO: robots' states are rebuilt on the layout of their start (input.vio_robots).
@@ -99,6 +106,7 @@ private:
   std::set<int> live_;
   std::map<long, std::map<int, Pending>> pending_;  ///< step -> robot -> its messages
   std::map<long, std::set<int>> leaving_;
+  std::map<int, msg::CecVioCorrection> sent_;  ///< each robot's correction of the last step done, for a repair
   vio::CecFeatureCentre features_;
   long rejected_chi2_ = 0;
   long rejected_states_ = 0;

@@ -9,6 +9,7 @@
 
 #include "Vio.h"
 #include "coopnav/vio/cross_factors.hpp"
+#include "coopnav/vio/disc_vio.hpp"
 #include "coopnav/vio/state.hpp"
 
 namespace coopnav::protocol {
@@ -25,5 +26,18 @@ void to_msg(const vio::CrossFactors& factors, std::vector<uint32_t>& ids, std::v
 /// Factors of a robot whose state has `rows` entries. std::invalid_argument for a factor with other rows,
 /// a non-finite entry, a robot listed twice, or ids and sigma of different lengths.
 vio::CrossFactors factors_from_msg(const std::vector<uint32_t>& ids, const std::vector<msg::Matrix>& sigma, int rows);
+
+/// An image's observations (id, camera, u, v) as a FeatureFrame, `stamp` its camera time (other fields left zero).
+msg::FeatureFrame to_msg(const vio::CameraFrame& image);
+
+/// DISC-VIO: a neighbour's reply on the wire (header fields and requester left zero) and back. reply_from_msg
+/// checks only the wire form (sizes, finite values, a known model; std::invalid_argument naming what): the
+/// reply's meaning is vio::validate_reply's.
+msg::NeighbourReply to_msg(const vio::NeighbourReply& reply);
+vio::NeighbourReply reply_from_msg(const msg::NeighbourReply& m);
+
+/// DISC-VIO: the requests of one image, grouped by target robot (ascending), and back.
+msg::FeatureRequest to_msg(const std::map<int, std::vector<vio::FeatureRequest>>& asks);
+std::map<int, std::vector<vio::FeatureRequest>> requests_from_msg(const msg::FeatureRequest& m);
 
 }  // namespace coopnav::protocol

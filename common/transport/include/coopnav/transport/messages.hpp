@@ -44,7 +44,7 @@ COOPNAV_TOPIC(FeatureRequest)
 COOPNAV_TOPIC(CloneWindow)
 COOPNAV_TOPIC(CecVioState)
 COOPNAV_TOPIC(CecVioCorrection)
-COOPNAV_TOPIC(FeatureConstraint)
+COOPNAV_TOPIC(NeighbourReply)
 COOPNAV_TOPIC(NavigationBroadcast)
 COOPNAV_TOPIC(InformationSet)
 COOPNAV_TOPIC(GraphUpdate)
@@ -78,7 +78,7 @@ void for_each_message_type(F&& f) {
   f(msg::CloneWindow{});
   f(msg::CecVioState{});
   f(msg::CecVioCorrection{});
-  f(msg::FeatureConstraint{});
+  f(msg::NeighbourReply{});
   f(msg::NavigationBroadcast{});
   f(msg::InformationSet{});
   f(msg::GraphUpdate{});

@@ -146,7 +146,7 @@ public:
   std::optional<Rejection> check_body(const msg::CloneWindow& m) const;
   std::optional<Rejection> check_body(const msg::CecVioState& m) const;
   std::optional<Rejection> check_body(const msg::CecVioCorrection& m) const;
-  std::optional<Rejection> check_body(const msg::FeatureConstraint& m) const;
+  std::optional<Rejection> check_body(const msg::NeighbourReply& m) const;
   std::optional<Rejection> check_body(const msg::NavigationBroadcast& m) const;
   std::optional<Rejection> check_body(const msg::InformationSet& m) const;
   std::optional<Rejection> check_body(const msg::GraphUpdate& m) const;

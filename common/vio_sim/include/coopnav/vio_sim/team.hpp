@@ -15,7 +15,7 @@
 #include "coopnav/data/run_input.hpp"
 
 #include "coopnav/io/vio_scenario.hpp"
-#include "coopnav/vio/disc_vio.hpp"
+#include "coopnav/vio/disc_robot.hpp"
 #include "coopnav/vio/vio_estimator.hpp"
 #include "coopnav/vio_sim/run.hpp"
 #include "coopnav/vio_sim/vio_simulator.hpp"
@@ -100,7 +100,6 @@ struct DiscRobotStats {
 std::vector<RunResult> run_disc_team(const VioTeam& team, const DiscTeamOptions& options = {},
                                      std::vector<DiscRobotStats>* stats = nullptr);
 
-/// a += b, field by field.
-void add_disc_stats(vio::DiscStats& a, const vio::DiscStats& b);
+using vio::add_disc_stats;  ///< vio/disc_robot.hpp
 
 }  // namespace coopnav::vio_sim
