@@ -554,8 +554,35 @@ void DdsBus::Impl::start_liveliness(dds::DataWriterQos wq, dds::DataReaderQos rq
 
 DdsBus::~DdsBus() = default;
 
+namespace {
+
+// The VIO lockstep topics carry a robot's whole state or a reply's covariance (60-200 kB a sample) once or a few
+// times per image, and no step waits on more than the last few of them (a repair sends again what is missing): a
+// writer keeps the last kVioHistory of its samples instead of the profile's depth (4000: a 3-robot CEC-VIO run over
+// the whole of udel_gore grew to 1.2 GB at the centre and 0.5 GB per agent, docs/cooperative_vio.md).
+constexpr int kVioHistory = 64;
+bool vio_state_topic(std::string_view topic) {
+  for (const char* t : {"coopnav/FeatureFrame", "coopnav/FeatureRequest", "coopnav/CloneWindow", "coopnav/CecVioState",
+                        "coopnav/CecVioCorrection", "coopnav/NeighbourReply"}) {
+    if (topic == t) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 void DdsBus::prepare_raw(const TopicInfo& info) {
   auto& t = impl_->endpoints(info);
+  if (!t.writer && vio_state_topic(info.name)) {
+    dds::DataWriterQos wq;
+    impl_->publisher->get_datawriter_qos_from_profile(impl_->config.profile + "_writer", wq);  // checked at start
+    if (wq.history().kind == dds::KEEP_LAST_HISTORY_QOS && wq.history().depth > kVioHistory) {
+      wq.history().depth = kVioHistory;
+      wq.resource_limits().max_samples_per_instance = kVioHistory;
+      wq.resource_limits().allocated_samples = std::min(wq.resource_limits().allocated_samples, kVioHistory);
+    }
+    t.writer = impl_->publisher->create_datawriter(t.topic, wq);
+  }
   if (!t.writer) {
     t.writer = impl_->publisher->create_datawriter_with_profile(t.topic, impl_->config.profile + "_writer");
     if (!t.writer) {
