@@ -98,6 +98,7 @@ TEST(VioProcessFaults, DiscVioAgentKilledTheOthersStopAskingItAndGoOnConsistent)
   spec.timeout = std::chrono::seconds(180);
   spec.kill_robot = 3;
   spec.kill_at_step = 50;
+  spec.pace = 2.0;  // 20 images/s: the kill lands at step 50 and not after the run (lockstep runs ~40 images/s)
   const auto team = vio_sim::make_team(io::load_vio_scenario(scenario), 0);
   const long frames = static_cast<long>(team.sims.front().frames().size());
   const auto result = process::launch_team(spec, frames);
