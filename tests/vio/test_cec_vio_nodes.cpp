@@ -16,6 +16,7 @@
 #include "coopnav/protocol/vio_convert.hpp"
 #include "coopnav/transport/inprocess_bus.hpp"
 #include "coopnav/vio_sim/team.hpp"
+#include "vio_team_compare.hpp"
 #include "vio_test_data.hpp"
 
 using namespace coopnav;
@@ -36,22 +37,8 @@ TEST(CecVioNodes, ThreeRobotsAndACentreOnTheBusEqualTheInProcessMathBitForBit) {
   ASSERT_EQ(team.members.size(), 3u);
   const auto on_bus = vio_sim::run_team(team, "cec_vio");
   const auto direct = vio_sim::run_cec_team(team);
-  ASSERT_EQ(on_bus.size(), direct.size());
   int compared = 0, used = 0;
-  for (std::size_t i = 0; i < direct.size(); ++i) {
-    ASSERT_EQ(on_bus[i].records.size(), direct[i].records.size()) << "robot " << team.members[i].id;
-    for (std::size_t k = 0; k < direct[i].records.size(); ++k) {
-      const auto &a = on_bus[i].records[k], &b = direct[i].records[k];
-      ASSERT_EQ(a.frame, b.frame);
-      ASSERT_EQ(a.p_est, b.p_est) << "robot " << team.members[i].id << " frame " << a.frame;
-      ASSERT_EQ(a.q_est.coeffs(), b.q_est.coeffs()) << "robot " << team.members[i].id << " frame " << a.frame;
-      ASSERT_EQ(a.nees_pos, b.nees_pos) << "robot " << team.members[i].id << " frame " << a.frame;
-      ASSERT_EQ(a.features_used, b.features_used) << "frame " << a.frame;
-      used += a.features_used;
-      ++compared;
-    }
-    EXPECT_EQ(on_bus[i].final_state.P, direct[i].final_state.P);
-  }
+  ASSERT_NO_FATAL_FAILURE(vio_test::expect_bit_equal_runs(team, on_bus, direct, &compared, &used));
   EXPECT_GT(compared, 90);  // 3 robots x ~38 images
   EXPECT_GT(used, 500);     // features were used: the updates happened on both paths
 }

@@ -16,6 +16,7 @@
 #include "coopnav/protocol/vio_convert.hpp"
 #include "coopnav/transport/inprocess_bus.hpp"
 #include "coopnav/vio_sim/team.hpp"
+#include "vio_team_compare.hpp"
 #include "vio_test_data.hpp"
 
 using namespace coopnav;
@@ -66,20 +67,9 @@ TEST(DiscVioNodes, ThreeRobotsOnTheBusEqualTheInProcessMathBitForBit) {
   std::vector<vio_sim::DiscRobotStats> stats;
   const auto direct = vio_sim::run_disc_team(team, {}, &stats);
   const auto alone = vio_sim::run_team(team, "msckf");
-  ASSERT_EQ(on_bus.size(), direct.size());
-  int compared = 0, differs_from_alone = 0;
+  int compared = 0, used = 0, differs_from_alone = 0;
+  ASSERT_NO_FATAL_FAILURE(vio_test::expect_bit_equal_runs(team, on_bus, direct, &compared, &used));
   for (std::size_t i = 0; i < direct.size(); ++i) {
-    ASSERT_EQ(on_bus[i].records.size(), direct[i].records.size()) << "robot " << team.members[i].id;
-    for (std::size_t k = 0; k < direct[i].records.size(); ++k) {
-      const auto &a = on_bus[i].records[k], &b = direct[i].records[k];
-      ASSERT_EQ(a.frame, b.frame);
-      ASSERT_EQ(a.p_est, b.p_est) << "robot " << team.members[i].id << " frame " << a.frame;
-      ASSERT_EQ(a.q_est.coeffs(), b.q_est.coeffs()) << "robot " << team.members[i].id << " frame " << a.frame;
-      ASSERT_EQ(a.nees_pos, b.nees_pos) << "robot " << team.members[i].id << " frame " << a.frame;
-      ASSERT_EQ(a.features_used, b.features_used) << "frame " << a.frame;
-      ++compared;
-    }
-    EXPECT_EQ(on_bus[i].final_state.P, direct[i].final_state.P);
     differs_from_alone += on_bus[i].final_state.P != alone[i].final_state.P;
     // The robots did cooperate: replies came and common features entered CI updates.
     EXPECT_GT(stats[i].totals.replies, 20) << "robot " << team.members[i].id;

@@ -37,11 +37,7 @@ CecVioNode::CecVioNode(const TeamConfig& team, int id, const data::VioRobot& sta
 }
 
 void CecVioNode::start_frame(SensorFrame frame) {
-  auto* f = std::get_if<VisualInertialFrame>(&frame);
-  if (!f) {
-    throw std::invalid_argument("robot " + std::to_string(id_) + " runs cec_vio (visual-inertial); its sensors gave a " +
-                                data::frame_kind(frame));
-  }
+  auto* f = &visual_inertial_frame(frame, id_, "cec_vio");
   if (waiting_) throw std::logic_error("robot " + std::to_string(id_) + ": a step started before the previous is done");
   ++step_;
   last_.reset();

@@ -50,11 +50,7 @@ DiscVioNode::DiscVioNode(const TeamConfig& team, int id, const data::VioRobot& s
 }
 
 void DiscVioNode::start_frame(SensorFrame frame) {
-  auto* f = std::get_if<VisualInertialFrame>(&frame);
-  if (!f) {
-    throw std::invalid_argument("robot " + std::to_string(id()) + " runs disc_vio (visual-inertial); its sensors gave a " +
-                                data::frame_kind(frame));
-  }
+  auto* f = &visual_inertial_frame(frame, id(), "disc_vio");
   if (phase_ != Phase::kDone) throw std::logic_error("robot " + std::to_string(id()) + ": a step started before the previous is done");
   ++step_;
   last_.reset();

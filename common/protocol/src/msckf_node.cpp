@@ -8,6 +8,15 @@
 
 namespace coopnav::protocol {
 
+VisualInertialFrame& visual_inertial_frame(SensorFrame& frame, int robot, const char* algorithm) {
+  auto* f = std::get_if<VisualInertialFrame>(&frame);
+  if (!f) {
+    throw std::invalid_argument("robot " + std::to_string(robot) + " runs " + algorithm +
+                                " (visual-inertial); its sensors gave a " + data::frame_kind(frame));
+  }
+  return *f;
+}
+
 StepEstimate imu_estimate(const vio::State& s, long step) {
   StepEstimate e;
   e.step = step;
@@ -24,11 +33,7 @@ MsckfNode::MsckfNode(int id, const data::VioRobot& start, long step0)
     : id_(id), estimator_(start.options, start.initial), initial_time_(start.initial.time), step_(step0) {}
 
 void MsckfNode::start_frame(SensorFrame frame) {
-  auto* f = std::get_if<VisualInertialFrame>(&frame);
-  if (!f) {
-    throw std::invalid_argument("robot " + std::to_string(id_) + " runs msckf (visual-inertial); its sensors gave a " +
-                                data::frame_kind(frame));
-  }
+  auto* f = &visual_inertial_frame(frame, id_, "msckf");
   ++step_;
   last_.reset();
   for (auto& s : f->imu) imu_.push_back(s);

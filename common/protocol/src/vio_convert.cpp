@@ -32,6 +32,19 @@ bool finite(const std::vector<double>& v) {
   }
   return true;
 }
+/// A camera's calibration values as t_offset(1), q_C_I(4), p_C_I(3), intrinsics(8), appended; and back from 16 values.
+void put_calib(const vio::CameraCalib& c, std::vector<double>& out) {
+  out.push_back(c.t_offset);
+  out.insert(out.end(), c.q_C_I.data(), c.q_C_I.data() + 4);
+  out.insert(out.end(), c.p_C_I.data(), c.p_C_I.data() + 3);
+  out.insert(out.end(), c.zeta.data(), c.zeta.data() + 8);
+}
+void get_calib(const double* v, vio::CameraCalib& c) {
+  c.t_offset = v[0];
+  c.q_C_I = Eigen::Map<const Eigen::Vector4d>(v + 1);
+  c.p_C_I = Eigen::Map<const Eigen::Vector3d>(v + 5);
+  c.zeta = Eigen::Map<const vio::Intrinsics>(v + 8);
+}
 /// A clone's pose and first estimate, appended as q(4) p(3) to each list.
 void put_clone(const vio::Clone& c, std::vector<double>& stamps, std::vector<double>& poses, std::vector<double>& fej) {
   stamps.push_back(c.t_cam);
@@ -65,10 +78,7 @@ msg::CloneWindow to_msg(const vio::State& s) {
   put_imu(s.imu, w.imu_state());
   put_imu(s.imu_fej, w.imu_state_fej());
   for (const auto& c : s.cams) {
-    w.calibration().push_back(c.t_offset);
-    w.calibration().insert(w.calibration().end(), c.q_C_I.data(), c.q_C_I.data() + 4);
-    w.calibration().insert(w.calibration().end(), c.p_C_I.data(), c.p_C_I.data() + 3);
-    w.calibration().insert(w.calibration().end(), c.zeta.data(), c.zeta.data() + 8);
+    put_calib(c, w.calibration());
   }
   for (const auto& c : s.clones) put_clone(c, w.clone_stamps(), w.clone_poses(), w.clone_poses_fej());
   w.P(protocol::to_msg(s.P));
@@ -93,11 +103,7 @@ vio::State from_msg(const msg::CloneWindow& w, const vio::State& layout) {
   s.imu = get_imu(w.imu_state());
   s.imu_fej = get_imu(w.imu_state_fej());
   for (std::size_t c = 0; c < s.cams.size(); ++c) {
-    const double* v = w.calibration().data() + kCalibValues * c;
-    s.cams[c].t_offset = v[0];
-    s.cams[c].q_C_I = Eigen::Map<const Eigen::Vector4d>(v + 1);
-    s.cams[c].p_C_I = Eigen::Map<const Eigen::Vector3d>(v + 5);
-    s.cams[c].zeta = Eigen::Map<const vio::Intrinsics>(v + 8);
+    get_calib(w.calibration().data() + kCalibValues * c, s.cams[c]);
   }
   for (std::size_t k = 0; k < clones; ++k) s.clones.push_back(get_clone(w.clone_stamps(), w.clone_poses(), w.clone_poses_fej(), k));
   require(well_formed(w.P()), "P's data is not rows x cols");
@@ -151,11 +157,7 @@ msg::NeighbourReply to_msg(const vio::NeighbourReply& r) {
   for (std::size_t c = 0; c < r.cams.size(); ++c) {
     const auto& cam = r.cams[c];
     msg::ReplyCamera mc;
-    auto& v = mc.calibration();
-    v.push_back(cam.t_offset);
-    v.insert(v.end(), cam.q_C_I.data(), cam.q_C_I.data() + 4);
-    v.insert(v.end(), cam.p_C_I.data(), cam.p_C_I.data() + 3);
-    v.insert(v.end(), cam.zeta.data(), cam.zeta.data() + 8);
+    put_calib(cam, mc.calibration());
     mc.model(cam.model == vio::DistortionModel::kEquidistant ? 1 : 0);
     mc.width(static_cast<uint32_t>(cam.width));
     mc.height(static_cast<uint32_t>(cam.height));
@@ -194,11 +196,7 @@ vio::NeighbourReply reply_from_msg(const msg::NeighbourReply& m) {
          "camera " + std::to_string(c) + ": calibration is not 16 finite values");
     need(mc.model() <= 1, "camera " + std::to_string(c) + ": unknown distortion model " + std::to_string(mc.model()));
     vio::CameraCalib cam;
-    const double* v = mc.calibration().data();
-    cam.t_offset = v[0];
-    cam.q_C_I = Eigen::Map<const Eigen::Vector4d>(v + 1);
-    cam.p_C_I = Eigen::Map<const Eigen::Vector3d>(v + 5);
-    cam.zeta = Eigen::Map<const vio::Intrinsics>(v + 8);
+    get_calib(mc.calibration().data(), cam);
     cam.model = mc.model() == 1 ? vio::DistortionModel::kEquidistant : vio::DistortionModel::kRadTan;
     cam.width = static_cast<int>(mc.width());
     cam.height = static_cast<int>(mc.height());

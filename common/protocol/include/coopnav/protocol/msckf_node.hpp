@@ -19,6 +19,9 @@ StepEstimate imu_estimate(const vio::State& state, long step);
 
 /// What every visual-inertial node shows an evaluation after a step (vio_sim::FrameEvaluator): its full filter
 /// state and the result of this step's image.
+/// The visual-inertial frame of a step; std::invalid_argument naming the robot and algorithm for the other kind.
+VisualInertialFrame& visual_inertial_frame(SensorFrame& frame, int robot, const char* algorithm);
+
 class VioNode : public AgentNode {
 public:
   virtual long step() const = 0;
