@@ -45,6 +45,7 @@ if(COOPNAV_BUILD_FUZZERS)
   return()
 endif()
 
+include(cmake/SimdLevel.cmake)
 add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(agent)
