@@ -244,6 +244,31 @@ TEST(DiscVio, SplitZeroesTheFeatureJacobianBelowRowThreeWithAnOrthogonalRotation
                std::invalid_argument);
 }
 
+TEST(DiscVio, NeighbourTopIsTheGivensTopUpToAnOrthogonalChangeOfBasis) {
+  // feature_top (Householder) against split_feature_system (Givens): the tops span the same rows, so their Gram
+  // matrices over [H_x H_f r] agree (equal iff the two are related by an orthogonal t x t transform).
+  models::Rng rng(777);
+  for (int m : {1, 2, 5, 12}) {
+    const int rows = 2 * m, n = 40;
+    const Eigen::MatrixXd H_f = randn(rng, rows, 3), H_x = randn(rng, rows, n);
+    const Eigen::VectorXd r = randn(rng, rows, 1);
+    const FeatureSplit s = split_feature_system(H_f, H_x, r);
+    const TopSystem top = feature_top(H_f, H_x, r);
+    const int t = std::min(3, rows);
+    ASSERT_EQ(top.r.size(), t);
+    ASSERT_EQ(top.H_x.rows(), t);
+    ASSERT_EQ(top.H_f.rows(), t);
+    Eigen::MatrixXd givens(t, n + 4), householder(t, n + 4);
+    givens << s.H_x_top, s.H_f_top, s.r_top;
+    householder << top.H_x, top.H_f, top.r;
+    EXPECT_LT(rel(householder.transpose() * householder, givens.transpose() * givens), 1e-12) << rows << " rows";
+    for (int a = 0; a < t; ++a)
+      for (int b = 0; b < a; ++b) EXPECT_EQ(top.H_f(a, b), 0.0) << "H_1,f upper triangular";
+  }
+  EXPECT_THROW(feature_top(Eigen::MatrixXd::Zero(4, 3), Eigen::MatrixXd::Zero(5, 2), Eigen::VectorXd::Zero(4)),
+               std::invalid_argument);
+}
+
 TEST(DiscVio, StackedTopsAreProjectedOntoTheLeftNullspaceOfTheStackedFeatureJacobian) {
   models::Rng rng(99);
   std::vector<TopSystem> tops;

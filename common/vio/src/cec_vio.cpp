@@ -98,12 +98,27 @@ struct SparseRows {
   Eigen::VectorXd r;
 };
 
+/// Rows `rows` of the symmetric P of which only the lower triangle is current: P(r, c) for c <= r from row r, the rest
+/// from column r (the same numbers as after copying the lower triangle up).
+Eigen::MatrixXd symmetric_rows(const Eigen::MatrixXd& P, const std::vector<Eigen::Index>& rows) {
+  const Eigen::Index n = P.cols();
+  Eigen::MatrixXd out(static_cast<Eigen::Index>(rows.size()), n);
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const Eigen::Index r = rows[k], i = static_cast<Eigen::Index>(k);
+    out.row(i).head(r + 1) = P.row(r).head(r + 1);
+    out.row(i).tail(n - r - 1) = P.col(r).tail(n - r - 1).transpose();
+  }
+  return out;
+}
+
 /// (19) with H given as blocks of rows, each over its own columns, R = sigma2 I, the blocks' noises independent.
 /// The blocks are applied one after another, which for one linearization is the same update as all at once:
 /// each block's residual is taken at the estimate the blocks before it produced (r_b - H_b dx), and its
 /// P+ = P - W^T W with W = L^-1 H_b P, S_b = H_b P H_b^T + R_b = L L^T. Then S and W are per block (m_b^2, not
-/// m^2) and the products with H touch only the block's columns. P is the joint covariance (16); it and the robots
-/// change only at the end, so an exception (S not positive definite, non-finite input) leaves everything as it was.
+/// m^2) and the products with H touch only the block's columns. Only P's lower triangle is updated between blocks
+/// (symmetric_rows reads it), the upper one is copied once at the end. P is the joint covariance (16); it and the
+/// robots change only at the end, so an exception (S not positive definite, non-finite input) leaves everything as
+/// it was.
 void sparse_joint_update(const std::vector<CecMember>& team, const std::vector<int>& off, Eigen::MatrixXd P,
                          const std::vector<SparseRows>& blocks, double sigma2) {
   const Eigen::Index n = off.back();
@@ -112,18 +127,21 @@ void sparse_joint_update(const std::vector<CecMember>& team, const std::vector<i
   for (const auto& b : blocks) {
     const Eigen::Index m = b.H.rows();
     if (m == 0) continue;
-    const Eigen::MatrixXd HP = b.H * P(b.cols, Eigen::all);  // H P, m x n
-    Eigen::MatrixXd S = HP(Eigen::all, b.cols) * b.H.transpose();
+    const Eigen::MatrixXd P_rows = symmetric_rows(P, b.cols);  // P(cols, :)
+    Eigen::MatrixXd HP(m, n);
+    HP.noalias() = b.H * P_rows;  // H P, m x n
+    Eigen::MatrixXd S(m, m);
+    S.noalias() = HP(Eigen::all, b.cols) * b.H.transpose();
     S.diagonal().array() += sigma2;
     S = 0.5 * (S + S.transpose()).eval();
     const Eigen::LLT<Eigen::MatrixXd> llt(S);
     if (llt.info() != Eigen::Success) throw std::runtime_error("CEC-VIO update: S is not positive definite");
-    const Eigen::MatrixXd W = llt.matrixL().solve(HP);  // m x n
+    llt.matrixL().solveInPlace(HP);  // W = L^-1 H P, m x n
     const Eigen::VectorXd r = b.r - b.H * dx(b.cols);
-    dx.noalias() += W.transpose() * llt.matrixL().solve(r);  // K r = P H^T S^-1 r
-    P.selfadjointView<Eigen::Lower>().rankUpdate(W.transpose(), -1.0);  // P - P H^T S^-1 H P
-    P.triangularView<Eigen::StrictlyUpper>() = P.transpose();
+    dx.noalias() += HP.transpose() * llt.matrixL().solve(r);  // K r = P H^T S^-1 r
+    P.selfadjointView<Eigen::Lower>().rankUpdate(HP.transpose(), -1.0);  // P - P H^T S^-1 H P
   }
+  P.triangularView<Eigen::StrictlyUpper>() = P.transpose();
   write_back(team, off, dx, P);
 }
 

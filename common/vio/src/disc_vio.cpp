@@ -167,6 +167,22 @@ FeatureSplit split_feature_system(Eigen::MatrixXd H_f, Eigen::MatrixXd H_x, Eige
   return s;
 }
 
+TopSystem feature_top(const Eigen::MatrixXd& H_f, const Eigen::MatrixXd& H_x, const Eigen::VectorXd& r) {
+  if (H_f.cols() != 3) throw std::invalid_argument("feature_top: H_f is " + dims(H_f) + ", needs 3 columns");
+  if (H_x.rows() != H_f.rows() || r.size() != H_f.rows())
+    throw std::invalid_argument("feature_top: H_f is " + dims(H_f) + ", H_x " + dims(H_x) + ", r " +
+                                std::to_string(r.size()));
+  const Eigen::Index m = H_f.rows(), t = std::min<Eigen::Index>(3, m);
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(H_f);
+  // Q_1: the first t columns of Q, an orthonormal basis of H_f's columns; Q_1^T H_f is upper triangular.
+  const Eigen::MatrixXd Q1 = qr.householderQ() * Eigen::MatrixXd::Identity(m, t);
+  TopSystem top;
+  top.H_x.noalias() = Q1.transpose() * H_x;
+  top.r.noalias() = Q1.transpose() * r;
+  top.H_f = qr.matrixQR().topRows(t).triangularView<Eigen::Upper>();
+  return top;
+}
+
 ProjectedCommonSystem stack_and_project(const std::vector<TopSystem>& tops) {
   Eigen::Index rows = 0, cols = 0;
   for (std::size_t o = 0; o < tops.size(); ++o) {
@@ -290,8 +306,9 @@ CiWeights ci_weights(const Eigen::MatrixXd& P_i, const CiSystem& system, const C
   return fixed_ci_weights(static_cast<int>(system.neighbours.size()), options.neighbour_weight);
 }
 
-CiUpdate ci_update(const Eigen::MatrixXd& P_i, const CiSystem& system, const CiWeights& w) {
-  check_system(P_i, system);
+namespace {
+
+void check_weights(const CiSystem& system, const CiWeights& w) {
   const std::size_t L = system.neighbours.size();
   if (w.omega_j.size() != L)
     throw std::invalid_argument("DISC-VIO CI update: " + std::to_string(w.omega_j.size()) + " neighbour weights for " +
@@ -305,19 +322,47 @@ CiUpdate ci_update(const Eigen::MatrixXd& P_i, const CiSystem& system, const CiW
   if (!positive || !(std::abs(sum - 1.0) < 1e-9))
     throw std::invalid_argument("DISC-VIO CI update: the weights must be positive and sum to 1 (26), they sum to " +
                                 num(sum));
-  const Eigen::MatrixXd PHt = covariance_times_jacobian_t(P_i, system.vars_i, system.H_i);  // P_i H̄'_i^T
-  Eigen::MatrixXd S = jacobian_times(system.H_i, system.vars_i, PHt) / w.omega_i + system.R;  // (29)
-  for (std::size_t l = 0; l < L; ++l) {
-    const auto& t = system.neighbours[l];
-    S.noalias() += (t.H * t.P * t.H.transpose()) / w.omega_j[l];
-  }
-  S = 0.5 * (S + S.transpose()).eval();
+}
+
+/// The products of (27)-(29) that do not depend on the weights: P_i H̄'_i^T, A_i = H̄'_i P_i H̄'_i^T and
+/// A_j = H̄'_j P_j H̄'_j^T per neighbour. Computed once, they give S of any weights and of any subset of the rows.
+struct CiTerms {
+  Eigen::MatrixXd PHt;               // n x m
+  Eigen::MatrixXd A_i;               // m x m
+  std::vector<Eigen::MatrixXd> A_j;  // m x m each
+};
+
+CiTerms ci_terms(const Eigen::MatrixXd& P_i, const CiSystem& system) {
+  CiTerms t;
+  t.PHt = covariance_times_jacobian_t(P_i, system.vars_i, system.H_i);  // P_i H̄'_i^T
+  t.A_i = jacobian_times(system.H_i, system.vars_i, t.PHt);
+  for (const auto& nb : system.neighbours) t.A_j.push_back(nb.H * nb.P * nb.H.transpose());
+  return t;
+}
+
+/// (29): S = A_i/ω_i + R + Σ_j A_j/ω_j over the rows `rows` of the terms (all of them if empty); `terms_of[l]`
+/// is the term of the system's neighbour l.
+Eigen::MatrixXd ci_innovation_covariance(const CiTerms& t, const std::vector<Eigen::Index>& rows,
+                                         const std::vector<std::size_t>& terms_of, const Eigen::MatrixXd& R,
+                                         const CiWeights& w) {
+  const auto sub = [&](const Eigen::MatrixXd& A) -> Eigen::MatrixXd {
+    if (rows.empty()) return A;
+    return A(rows, rows);
+  };
+  Eigen::MatrixXd S = sub(t.A_i) / w.omega_i + R;
+  for (std::size_t l = 0; l < terms_of.size(); ++l) S.noalias() += sub(t.A_j[terms_of[l]]) / w.omega_j[l];
+  return 0.5 * (S + S.transpose());
+}
+
+/// (27), (28) from S = L L^T of (29) and PHt = P_i H̄'_i^T: with W = L^-1 H̄'_i P_i,
+/// P_i H̄'_i^T S^-1 r' = W^T L^-1 r' and P_i H̄'_i^T S^-1 H̄'_i P_i = W^T W.
+CiUpdate ci_finish(const Eigen::MatrixXd& P_i, const Eigen::MatrixXd& PHt, Eigen::MatrixXd S, const Eigen::VectorXd& r,
+                   const CiWeights& w) {
   const Eigen::LLT<Eigen::MatrixXd> llt(S);
   if (llt.info() != Eigen::Success) throw std::runtime_error("DISC-VIO CI update: S of (29) is not positive definite");
   CiUpdate u;
-  // With S = L L^T and W = L^-1 H̄'_i P_i:  P_i H̄'_i^T S^-1 r' = W^T L^-1 r',  P_i H̄'_i^T S^-1 H̄'_i P_i = W^T W.
   const Eigen::MatrixXd W = llt.matrixL().solve(PHt.transpose());
-  const Eigen::VectorXd v = llt.matrixL().solve(system.r);
+  const Eigen::VectorXd v = llt.matrixL().solve(r);
   u.dx_i = (W.transpose() * v) / w.omega_i;  // (27)
   u.P_i = P_i / w.omega_i;                   // (28), as a symmetric rank-m downdate
   u.P_i.selfadjointView<Eigen::Lower>().rankUpdate(W.transpose(), -1.0 / (w.omega_i * w.omega_i));
@@ -326,6 +371,21 @@ CiUpdate ci_update(const Eigen::MatrixXd& P_i, const CiSystem& system, const CiW
   u.S = std::move(S);
   u.weights = w;
   return u;
+}
+
+std::vector<std::size_t> each_term(std::size_t L) {
+  std::vector<std::size_t> all(L);
+  for (std::size_t l = 0; l < L; ++l) all[l] = l;
+  return all;
+}
+
+}  // namespace
+
+CiUpdate ci_update(const Eigen::MatrixXd& P_i, const CiSystem& system, const CiWeights& w) {
+  check_system(P_i, system);
+  check_weights(system, w);
+  const CiTerms t = ci_terms(P_i, system);
+  return ci_finish(P_i, t.PHt, ci_innovation_covariance(t, {}, each_term(t.A_j.size()), system.R, w), system.r, w);
 }
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -618,8 +678,7 @@ DiscStats DiscUpdater::update(State& state, const std::vector<FeatureTrack>& ind
       term.reply = l;
       const auto in_view = touched_variables(views[l], *t);
       term.vars = touched_variables(views[l], *t, State::kImuSize);  // the same, in the reply's P
-      FeatureSplit s = split_feature_system(std::move(H_f), gather_columns(H_x, in_view), std::move(r));
-      tops.push_back({s.r_top, s.H_x_top, s.H_f_top});
+      tops.push_back(feature_top(H_f, gather_columns(H_x, in_view), r));  // (23): only its top enters (24)
       f.terms.push_back(std::move(term));
     }
     if (!ok) {
@@ -720,7 +779,9 @@ DiscStats DiscUpdater::update(State& state, const std::vector<FeatureTrack>& ind
   // kPerImage: every common feature's (25) stacked into one system over robot i's whole state and, per neighbour,
   // its whole reply; one set of weights over the neighbours that appear; each feature gated with its own rows of S.
   if (features.empty()) return st;
-  const auto stacked = [&](const std::vector<const FeatureCi*>& list, std::vector<Eigen::Index>& first_row) {
+  // reply_of: the reply of each neighbour of the system, in order.
+  const auto stacked = [&](const std::vector<const FeatureCi*>& list, std::vector<Eigen::Index>& first_row,
+                           std::vector<std::size_t>& reply_of) {
     CiSystem sys;
     Eigen::Index m = 0;
     std::vector<char> used(replies.size(), 0);
@@ -734,6 +795,7 @@ DiscStats DiscUpdater::update(State& state, const std::vector<FeatureTrack>& ind
       if (!used[l]) continue;
       slot[l] = static_cast<int>(sys.neighbours.size());
       sys.neighbours.push_back({Eigen::MatrixXd::Zero(m, replies[l].P.rows()), replies[l].P});
+      reply_of.push_back(l);
     }
     // Robot i's columns: the union of the features' variables, in state order.
     std::map<int, int> sizes;  // variable offset -> size
@@ -766,41 +828,53 @@ DiscStats DiscUpdater::update(State& state, const std::vector<FeatureTrack>& ind
   std::vector<const FeatureCi*> all;
   for (const auto& f : features) all.push_back(&f);
   std::vector<Eigen::Index> first_row;
-  const CiSystem everything = stacked(all, first_row);
+  std::vector<std::size_t> reply_of;
+  const CiSystem everything = stacked(all, first_row, reply_of);
+  check_system(state.P, everything);
   const CiWeights w = ci_weights(state.P, everything, options_.ci);
-  CiUpdate u;
-  try {
-    u = ci_update(state.P, everything, w);
-  } catch (const std::runtime_error&) {
-    st.common_failed += static_cast<int>(features.size());
-    return st;
-  }
+  check_weights(everything, w);
+  // The weight-free products of (29) once: the gate below and the update of the features that pass it both take
+  // their S from them (a subset of the rows, perhaps other weights), with no second product.
+  const CiTerms terms = ci_terms(state.P, everything);
+  const Eigen::MatrixXd S = ci_innovation_covariance(terms, {}, each_term(terms.A_j.size()), everything.R, w);
   // The gate of each feature: its rows of r' and of S (29) with these weights.
   std::vector<const FeatureCi*> passed;
+  std::vector<Eigen::Index> passed_rows;
   for (std::size_t k = 0; k < all.size(); ++k) {
     const Eigen::Index row = first_row[k], rk = all[k]->r.size();
     const Eigen::VectorXd r_k = everything.r.segment(row, rk);
-    const Eigen::LLT<Eigen::MatrixXd> llt(u.S.block(row, row, rk, rk));
+    const Eigen::LLT<Eigen::MatrixXd> llt(S.block(row, row, rk, rk));
     if (llt.info() == Eigen::Success && below_threshold(r_k.dot(llt.solve(r_k)), rk, mo)) {
       passed.push_back(all[k]);
+      for (Eigen::Index i = 0; i < rk; ++i) passed_rows.push_back(row + i);
     } else {
       ++st.common_rejected_chi2;
     }
   }
   if (passed.empty()) return st;
-  if (passed.size() < all.size()) {
-    first_row.clear();
-    const CiSystem sys = stacked(passed, first_row);
-    // The weights of the neighbours that remain: fixed ones are recomputed for them, optimal ones searched again.
-    try {
-      u = ci_update(state.P, sys, ci_weights(state.P, sys, options_.ci));
-    } catch (const std::runtime_error&) {
-      st.common_failed += static_cast<int>(passed.size());
-      return st;
+  CiUpdate u;
+  try {
+    if (passed.size() == all.size()) {
+      u = ci_finish(state.P, terms.PHt, S, everything.r, w);
+      apply(u, everything);
+    } else {
+      // The system of the features that remain: its rows of the terms, the weights of the neighbours that remain
+      // (fixed ones recomputed for them, optimal ones searched again).
+      first_row.clear();
+      std::vector<std::size_t> passed_reply_of;
+      const CiSystem sys = stacked(passed, first_row, passed_reply_of);
+      const CiWeights w_passed = ci_weights(state.P, sys, options_.ci);
+      check_weights(sys, w_passed);
+      std::vector<std::size_t> terms_of;
+      for (std::size_t l : passed_reply_of)
+        terms_of.push_back(static_cast<std::size_t>(std::find(reply_of.begin(), reply_of.end(), l) - reply_of.begin()));
+      u = ci_finish(state.P, terms.PHt(Eigen::all, passed_rows),
+                    ci_innovation_covariance(terms, passed_rows, terms_of, sys.R, w_passed), sys.r, w_passed);
+      apply(u, sys);
     }
-    apply(u, sys);
-  } else {
-    apply(u, everything);
+  } catch (const std::runtime_error&) {
+    st.common_failed += static_cast<int>(passed.size());
+    return st;
   }
   st.common_used += static_cast<int>(passed.size());
   return st;

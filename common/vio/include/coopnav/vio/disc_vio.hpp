@@ -93,6 +93,12 @@ struct TopSystem {
   Eigen::MatrixXd H_f;  ///< H_o1,f
 };
 
+/// (23) for a neighbour, of whose system only the top enters (24): Q_1^T (H_x, r) and Q_1^T H_f (upper triangular),
+/// Q_1 the first min(3, rows) columns of a Householder QR of H_f (rows x 3). The same top as split_feature_system's up
+/// to an orthogonal change of basis of its rows, which (24)-(29) do not see; a third of the arithmetic of the Givens
+/// rotations, which would also produce the bottom. std::invalid_argument for inconsistent sizes.
+TopSystem feature_top(const Eigen::MatrixXd& H_f, const Eigen::MatrixXd& H_x, const Eigen::VectorXd& r);
+
 /// (25): r' = Σ_o H'_o dx_o + n'.
 struct ProjectedCommonSystem {
   Eigen::VectorXd r;
