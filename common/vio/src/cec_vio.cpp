@@ -96,6 +96,7 @@ struct SparseRows {
   std::vector<Eigen::Index> cols;  ///< ascending joint columns
   Eigen::MatrixXd H;               ///< rows x cols.size()
   Eigen::VectorXd r;
+  bool upper = false;              ///< H is square upper triangular (compressed by QR): triangular products
 };
 
 /// Rows `rows` of the symmetric P of which only the lower triangle is current: P(r, c) for c <= r from row r, the rest
@@ -128,16 +129,23 @@ void sparse_joint_update(const std::vector<CecMember>& team, const std::vector<i
     const Eigen::Index m = b.H.rows();
     if (m == 0) continue;
     const Eigen::MatrixXd P_rows = symmetric_rows(P, b.cols);  // P(cols, :)
-    Eigen::MatrixXd HP(m, n);
-    HP.noalias() = b.H * P_rows;  // H P, m x n
-    Eigen::MatrixXd S(m, m);
-    S.noalias() = HP(Eigen::all, b.cols) * b.H.transpose();
+    // H P (m x n) and S = H P H^T + R; a compressed H is upper triangular, which halves both products.
+    Eigen::MatrixXd HP(m, n), S(m, m);
+    const auto upper = b.H.triangularView<Eigen::Upper>();
+    if (b.upper) {
+      HP.noalias() = upper * P_rows;
+      S.noalias() = Eigen::MatrixXd(HP(Eigen::all, b.cols)) * upper.transpose();
+    } else {
+      HP.noalias() = b.H * P_rows;
+      S.noalias() = HP(Eigen::all, b.cols) * b.H.transpose();
+    }
     S.diagonal().array() += sigma2;
     S = 0.5 * (S + S.transpose()).eval();
     const Eigen::LLT<Eigen::MatrixXd> llt(S);
     if (llt.info() != Eigen::Success) throw std::runtime_error("CEC-VIO update: S is not positive definite");
     llt.matrixL().solveInPlace(HP);  // W = L^-1 H P, m x n
-    const Eigen::VectorXd r = b.r - b.H * dx(b.cols);
+    const Eigen::VectorXd dx_cols = dx(b.cols);
+    const Eigen::VectorXd r = b.r - (b.upper ? Eigen::VectorXd(upper * dx_cols) : Eigen::VectorXd(b.H * dx_cols));
     dx.noalias() += HP.transpose() * llt.matrixL().solve(r);  // K r = P H^T S^-1 r
     P.selfadjointView<Eigen::Lower>().rankUpdate(HP.transpose(), -1.0);  // P - P H^T S^-1 H P
   }
@@ -324,6 +332,7 @@ MsckfStats joint_msckf_update(const std::vector<CecMember>& team, const std::vec
       b.r.segment(row, fr.r.size()) = fr.r;
       row += fr.H.rows();
     }
+    b.upper = b.H.rows() > b.H.cols();  // then compress_measurements leaves R of the QR, square upper triangular
     compress_measurements(b.H, b.r);
     blocks.push_back(std::move(b));
   }
