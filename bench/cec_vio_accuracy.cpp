@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "coopnav/io/vio_scenario.hpp"
 #include "coopnav/vio_sim/evaluation.hpp"
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
   const int first = argc > 3 ? std::stoi(argv[3]) : 0;
   vio_sim::VioMonteCarlo ind(s.rpe_segments), cec(s.rpe_segments);
   double t_ind = 0, t_cec = 0;
+  std::vector<std::size_t> last_factor_bytes;
   // Team time per frame by phase (ms, summed over the robots; CEC-VIO's update is the centre's), over all runs.
   struct Phases {
     double propagation = 0, update = 0, marginalization = 0;
@@ -42,6 +44,8 @@ int main(int argc, char** argv) {
     t0 = std::chrono::steady_clock::now();
     const auto b = vio_sim::run_cec_team(team);
     const double db = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    last_factor_bytes.clear();
+    for (const auto& rr : b) last_factor_bytes.push_back(rr.factor_bytes_peak);
     ph_ind.add(a);
     ph_cec.add(b);
     t_ind += da;
@@ -67,6 +71,10 @@ int main(int argc, char** argv) {
   std::printf("| mean | %.3f / %.3f | %.3f / %.3f | %.2f / %.2f | | | |\n", so / ind.robots().size(), sp / ind.robots().size(),
               co / ind.robots().size(), cp / ind.robots().size(), co / so, cp / sp);
   std::printf("wall: independent %.1f s, cec_vio %.1f s (%d runs, this process, one thread)\n", t_ind, t_cec, runs);
+  // Each robot's storage of cross-covariance factors: one sigma_ij per other robot, O(N) in the team size (13).
+  std::printf("cec_vio factor storage per robot, peak bytes over the last run:");
+  for (std::size_t i = 0; i < last_factor_bytes.size(); ++i) std::printf(" %zu", last_factor_bytes[i]);
+  std::printf(" (%zu robots)\n", last_factor_bytes.size());
   for (const auto* p : {&ph_ind, &ph_cec}) {
     std::printf("%s team ms per frame: propagation+cloning %.3f, update %.3f, marginalization %.3f\n",
                 p == &ph_ind ? "independent" : "cec_vio", p->propagation / p->runs, p->update / p->runs,

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <chrono>
 
 #include "coopnav/vio/cec_centre.hpp"
@@ -18,6 +19,7 @@ std::vector<RunResult> run_cec_team(const VioTeam& team) {
   const auto& o = team.options;
   std::vector<vio::State> states;
   std::vector<vio::CrossFactors> factors;
+  std::vector<std::size_t> factor_bytes(team.members.size(), 0);  // peak per robot
   std::vector<vio::Propagator> props;
   std::vector<FrameEvaluator> evaluate;
   std::vector<std::vector<RunRecord>> records(N);
@@ -67,10 +69,14 @@ std::vector<RunResult> run_cec_team(const VioTeam& team) {
       fr.t_update_ms = ms_update;
       fr.t_marginalization_ms = ms_since(t0);
       records[i].push_back(evaluate[i].record(static_cast<int>(k), states[i], fr));
+      factor_bytes[i] = std::max(factor_bytes[i], factors[i].bytes());
     }
   }
   std::vector<RunResult> out;
-  for (std::size_t i = 0; i < N; ++i) out.push_back(summarize(std::move(records[i]), states[i]));
+  for (std::size_t i = 0; i < N; ++i) {
+    out.push_back(summarize(std::move(records[i]), states[i]));
+    out.back().factor_bytes_peak = factor_bytes[i];
+  }
   return out;
 }
 

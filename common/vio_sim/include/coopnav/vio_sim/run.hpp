@@ -56,6 +56,7 @@ struct RunResult {
   int features_rejected_chi2 = 0;
   int zupt_frames = 0;  ///< images handled by a zero-velocity update
   vio::State final_state;
+  std::size_t factor_bytes_peak = 0;  ///< CEC-VIO: the most bytes of cross-covariance factors the robot held (O(N))
 };
 
 /// The record of one processed image of a simulated robot: the filter state after it against the simulator's truth.
