@@ -1,5 +1,7 @@
 #include "coopnav/vio/disc_vio.hpp"
 
+#include "coopnav/vio/state_helper.hpp"
+
 #include <Eigen/Jacobi>
 #include <algorithm>
 #include <chrono>
@@ -532,50 +534,35 @@ State reply_view(const NeighbourReply& r) {
 /// The variables of `s` that a track's rows touch: the estimated extrinsics and intrinsics of the cameras it was seen
 /// with, then the clones that saw it, oldest first. `shift` is subtracted from every offset.
 std::vector<StateVariable> touched_variables(const State& s, const FeatureTrack& track, int shift = 0) {
-  std::set<int> cams, clones;
+  std::vector<char> cams(s.cams.size(), 0), clones(s.clones.size(), 0);  // flags, read in index order
   for (const auto& o : track.obs) {
     const int k = s.find_clone(o.t_cam);
-    if (k < 0) continue;
-    cams.insert(o.cam);
-    clones.insert(k);
+    if (k < 0 || o.cam < 0 || o.cam >= static_cast<int>(cams.size())) continue;
+    cams[static_cast<std::size_t>(o.cam)] = 1;
+    clones[static_cast<std::size_t>(k)] = 1;
   }
   std::vector<StateVariable> vars;
-  for (int c : cams) {
+  for (int c = 0; c < static_cast<int>(cams.size()); ++c) {
+    if (!cams[static_cast<std::size_t>(c)]) continue;
     if (auto v = extrinsics_variable(s, c)) vars.push_back({v->offset - shift, v->size});
     if (auto v = intrinsics_variable(s, c)) vars.push_back({v->offset - shift, v->size});
   }
-  for (int k : clones) vars.push_back({s.clone_index(k) - shift, State::kCloneSize});
+  for (int k = 0; k < static_cast<int>(clones.size()); ++k)
+    if (clones[static_cast<std::size_t>(k)]) vars.push_back({s.clone_index(k) - shift, State::kCloneSize});
   return vars;
 }
 
 Eigen::MatrixXd sub_covariance(const Eigen::MatrixXd& P, const std::vector<StateVariable>& vars) {
-  const int d = total_size(vars);
-  Eigen::MatrixXd out(d, d);
-  for (int a = 0, ra = 0; a < static_cast<int>(vars.size()); ra += vars[a].size, ++a)
-    for (int b = 0, rb = 0; b < static_cast<int>(vars.size()); rb += vars[b].size, ++b)
-      out.block(ra, rb, vars[a].size, vars[b].size) = P.block(vars[a].offset, vars[b].offset, vars[a].size, vars[b].size);
-  return out;
+  std::vector<Eigen::Index> index;  // P's rows and columns of the variables, in their order
+  index.reserve(static_cast<std::size_t>(total_size(vars)));
+  for (const auto& v : vars)
+    for (int k = 0; k < v.size; ++k) index.push_back(v.offset + k);
+  return P(index, index);
 }
 
 /// r^T (H P H^T + sigma² I)^-1 r < threshold: the MSCKF's gate (updater_msckf.cpp).
 bool below_threshold(double d2, Eigen::Index rows, const MsckfOptions& o) {
   return d2 < o.chi2_multiplier * chi2_threshold(static_cast<int>(rows), o.chi2_confidence);
-}
-
-/// ekf_update(state, H, r, sigma2) of state_helper.cpp, the same operations, also returning the correction.
-Eigen::VectorXd ekf_update_with_correction(State& state, const Eigen::MatrixXd& H, const Eigen::VectorXd& r,
-                                           double sigma2) {
-  const Eigen::MatrixXd PHt = state.P * H.transpose();
-  Eigen::MatrixXd S = H * PHt;
-  S.diagonal().array() += sigma2;
-  const Eigen::LLT<Eigen::MatrixXd> llt(S);
-  if (llt.info() != Eigen::Success) throw std::runtime_error("DISC-VIO EKF update: S not positive definite");
-  const Eigen::MatrixXd Kt = llt.solve(PHt.transpose());
-  const Eigen::VectorXd dx = Kt.transpose() * r;
-  state.P -= PHt * Kt;
-  state.P = 0.5 * (state.P + state.P.transpose()).eval();
-  state.boxplus(dx);
-  return dx;
 }
 
 /// One common feature's (25) at robot i, before any update: robot i's rows over vars_i, each neighbour's over the
@@ -725,7 +712,7 @@ DiscStats DiscUpdater::update(State& state, const std::vector<FeatureTrack>& ind
       row += static_cast<int>(rs[k].size());
     }
     compress_measurements(H, r);
-    applied += ekf_update_with_correction(state, H, r, sigma2);
+    applied += ekf_update(state, H, r, sigma2);
   }
   st.ms_ekf = ms_since(t0);
   t0 = Clock::now();

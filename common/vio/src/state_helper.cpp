@@ -47,19 +47,39 @@ void marginalize_oldest_clone(State& state) {
   state.clones.pop_front();
 }
 
-void ekf_update(State& state, const Eigen::MatrixXd& H, const Eigen::VectorXd& r, double sigma2) {
-  if (H.cols() != state.size() || H.rows() != r.size()) throw std::invalid_argument("ekf_update: sizes");
-  if (H.rows() == 0) return;
-  const Eigen::MatrixXd PHt = state.P * H.transpose();
-  Eigen::MatrixXd S = H * PHt;
+namespace {
+
+bool is_square_upper_triangular(const Eigen::MatrixXd& H) {
+  if (H.rows() != H.cols()) return false;
+  for (Eigen::Index c = 0; c < H.cols(); ++c)
+    if (!H.col(c).tail(H.rows() - c - 1).isZero(0.0)) return false;
+  return true;
+}
+
+}  // namespace
+
+Eigen::VectorXd ekf_update(State& state, const Eigen::MatrixXd& H, const Eigen::VectorXd& r, double sigma2) {
+  const Eigen::Index n = state.size(), m = H.rows();
+  if (H.cols() != n || m != r.size()) throw std::invalid_argument("ekf_update: sizes");
+  if (m == 0) return Eigen::VectorXd::Zero(n);
+  Eigen::MatrixXd HP(m, n), S(m, m);
+  if (is_square_upper_triangular(H)) {
+    const auto U = H.triangularView<Eigen::Upper>();
+    HP.noalias() = U * state.P;
+    S.noalias() = HP * U.transpose();
+  } else {
+    HP.noalias() = H * state.P;
+    S.noalias() = HP * H.transpose();
+  }
   S.diagonal().array() += sigma2;
-  const Eigen::LLT<Eigen::MatrixXd> llt(S);
+  const Eigen::LLT<Eigen::MatrixXd> llt(S);  // reads S's lower triangle
   if (llt.info() != Eigen::Success) throw std::runtime_error("ekf_update: S not positive definite");
-  const Eigen::MatrixXd Kt = llt.solve(PHt.transpose());  // K^T = S^-1 H P
-  const Eigen::VectorXd dx = Kt.transpose() * r;
-  state.P -= PHt * Kt;  // P - K S K^T = P - P H^T S^-1 H P
-  state.P = 0.5 * (state.P + state.P.transpose()).eval();
+  llt.matrixL().solveInPlace(HP);  // W = L^-1 H P
+  const Eigen::VectorXd dx = HP.transpose() * llt.matrixL().solve(r);  // K r = P H^T S^-1 r
+  state.P.selfadjointView<Eigen::Lower>().rankUpdate(HP.transpose(), -1.0);  // P - P H^T S^-1 H P
+  state.P.triangularView<Eigen::StrictlyUpper>() = state.P.transpose();
   state.boxplus(dx);
+  return dx;
 }
 
 }  // namespace coopnav::vio

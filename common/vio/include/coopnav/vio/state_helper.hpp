@@ -24,8 +24,10 @@ void augment_clone(State& state, int cam, double t_cam, const Eigen::Vector3d& w
 /// Removes the oldest clone and its rows/columns of P (marginalization of a Gaussian).
 void marginalize_oldest_clone(State& state);
 
-/// EKF update with r = H dx + n, n ~ N(0, sigma2 I): K = P H^T S^-1, x <- x (+) K r, P <- P - K S K^T.
-void ekf_update(State& state, const Eigen::MatrixXd& H, const Eigen::VectorXd& r, double sigma2);
+/// EKF update (19) with r = H dx + n, n ~ N(0, sigma2 I): K = P H^T S^-1, x <- x (+) K r, P <- P - K S K^T,
+/// computed as S = L L^T, W = L^-1 H P, K r = W^T L^-1 r, P - W^T W (a symmetric downdate: half the product).
+/// A square upper triangular H (the R of compress_measurements) is multiplied as triangular. Returns K r.
+Eigen::VectorXd ekf_update(State& state, const Eigen::MatrixXd& H, const Eigen::VectorXd& r, double sigma2);
 
 /// A contiguous block [offset, offset + size) of the error state in the current ordering of State (the role of
 /// OpenVINS' ov_type::Type id()/size()). Offsets of clones move when clones are added or marginalized, so a
