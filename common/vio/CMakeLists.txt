@@ -16,7 +16,8 @@ add_library(coopnav_vio
   src/cec_vio.cpp
   src/cec_centre.cpp
   src/disc_vio.cpp
-  src/disc_robot.cpp)
+  src/disc_robot.cpp
+  src/comm_graph.cpp)
 target_include_directories(coopnav_vio PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coopnav_vio PUBLIC coopnav_stats Eigen3::Eigen)
 target_compile_options(coopnav_vio PRIVATE ${COOPNAV_WARNINGS})
