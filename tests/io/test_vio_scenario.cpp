@@ -78,6 +78,12 @@ TEST(VioScenario, ParsesWithDefaultsOfTableI) {
   EXPECT_DOUBLE_EQ(s.pixel_sigma, 1.0);
   EXPECT_TRUE(s.fej);
   EXPECT_TRUE(s.zero_parallax_updates);  // ours, on by default (docs/VIO.md)
+  EXPECT_EQ(s.disc_graph, "all");        // the paper's simulations: every robot linked
+  EXPECT_DOUBLE_EQ(s.disc_range_m, 5.0);
+  const auto ranged = io::load_vio_scenario(
+      d.write("range.yaml", std::string(kBase) + "disc_vio:\n  graph: range\n  range_m: 2.5\n"));
+  EXPECT_EQ(ranged.disc_graph, "range");
+  EXPECT_DOUBLE_EQ(ranged.disc_range_m, 2.5);
   EXPECT_TRUE(io::is_vio_scenario(d.write("ok2.yaml", kBase)));
   const auto off = io::load_vio_scenario(d.write("off.yaml", replace_line(kBase, 11, "  clones: 11\n  zero_parallax_updates: false")));
   EXPECT_FALSE(off.zero_parallax_updates);
@@ -124,6 +130,13 @@ TEST(VioScenario, ErrorsNameFileLineAndKey) {
       {3, "seeds: 3", ":3: seeds: unknown key 'seeds'"},
       {1, "name: [a", "invalid YAML"},
       {3, "seed: 3\x01", ":3: column 8: "},  // a control byte (the planar scenarios' check)
+      {14, "  sigma: {ext_theta_deg: 1.0}\ndisc_vio: {graph: star}",
+       ":15: disc_vio.graph: expected 'all', 'ring', 'range' or 'none', got 'star'"},
+      {14, "  sigma: {ext_theta_deg: 1.0}\ndisc_vio: {graph: range, range_m: 0}",
+       ":15: disc_vio.range_m: expected a finite number > 0, got '0'"},
+      {14, "  sigma: {ext_theta_deg: 1.0}\ndisc_vio: {graph: range, range_m: .nan}",
+       ":15: disc_vio.range_m: expected a finite number, got '.nan'"},
+      {14, "  sigma: {ext_theta_deg: 1.0}\ndisc_vio: {graph: range, radius: 3}", ":15: disc_vio.radius: unknown key 'radius'"},
   };
   for (const auto& c : cases) {
     const std::string file = d.write("bad.yaml", replace_line(kBase, c.line, c.with));

@@ -27,7 +27,7 @@ public:
   VioScenario parse() {
     if (!root_.is_map()) root_.fail("expected the scenario to be a map with keys name, type, seed, trajectory, robots, ...");
     root_.allow_keys({"name", "type", "seed", "trajectory", "start", "duration", "robots", "simulation", "imu_noise",
-                      "estimator", "initial", "metrics"});
+                      "estimator", "initial", "disc_vio", "metrics"});
     root_.req("type").one_of({"vio"});
     s_.source_file = file_;
     s_.name = root_.req("name").str();
@@ -47,6 +47,11 @@ public:
     }
     if (auto f = root_.opt("estimator")) estimator(*f);
     if (auto f = root_.opt("initial")) initial(*f);
+    if (auto f = root_.opt("disc_vio")) {
+      f->allow_keys({"graph", "range_m"});
+      if (auto g = f->opt("graph")) s_.disc_graph = g->one_of({"all", "ring", "range", "none"});  // vio/comm_graph.hpp
+      if (auto g = f->opt("range_m")) s_.disc_range_m = g->positive();
+    }
     if (auto f = root_.opt("metrics")) {
       f->allow_keys({"rpe_segments"});
       if (auto g = f->opt("rpe_segments")) {
@@ -225,6 +230,7 @@ nlohmann::json to_json(const VioScenario& s) {
                     {"bg", s.sigma_bg}, {"ba", s.sigma_ba}, {"time_offset", s.sigma_time_offset},
                     {"ext_theta_deg", s.sigma_ext_theta / kDeg2Rad}, {"ext_pos", s.sigma_ext_pos},
                     {"focal", s.sigma_focal}, {"center", s.sigma_center}, {"distortion", s.sigma_distortion}}}};
+  j["disc_vio"] = {{"graph", s.disc_graph}, {"range_m", s.disc_range_m}};
   j["metrics"] = {{"rpe_segments", s.rpe_segments}};
   return j;
 }

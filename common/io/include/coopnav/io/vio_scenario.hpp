@@ -61,6 +61,11 @@ struct VioScenario {
   double sigma_time_offset = 1e-3, sigma_ext_theta = 2e-3, sigma_ext_pos = 5e-3;
   double sigma_focal = 1.0, sigma_center = 1.0, sigma_distortion = 1e-3;
 
+  // DISC-VIO (`disc_vio:`): the communication graph, Zhu et al. Sec. IV-B's communication neighbours
+  // (vio/comm_graph.hpp; the paper's simulations link every robot)
+  std::string disc_graph = "all";  ///< all | ring | range | none
+  double disc_range_m = 5.0;       ///< graph range: the radius (m) between true positions at an image
+
   // metrics
   std::vector<double> rpe_segments = {8.0, 16.0, 24.0, 32.0, 40.0};  ///< m (ov_eval defaults)
 
