@@ -26,14 +26,15 @@ double ms_per_frame(const nlohmann::json& s) {
 int main(int argc, char** argv) {
   using namespace coopnav;
   CLI::App app{"DISC-VIO vs the independent MSCKF on a VIO scenario (Zhu et al., ICRA 2021, Table II form)"};
-  std::string scenario, graph = "all", weights = "fixed", schedule = "image";
+  std::string scenario, graph, weights = "fixed", schedule = "image";
   int runs = 3, first = 0;
-  double range = 5.0, duration = 0.0, neighbour_weight = 0.008;
+  double range = 0.0, duration = 0.0, neighbour_weight = 0.008;
   app.add_option("scenario", scenario, "VIO scenario YAML")->required();
   app.add_option("--runs", runs, "Monte Carlo runs");
   app.add_option("--first", first, "first run index (seed)");
-  app.add_option("--graph", graph, "communication graph")->check(CLI::IsMember({"all", "ring", "range", "none"}));
-  app.add_option("--range", range, "radius of the range graph, m");
+  app.add_option("--graph", graph, "communication graph (default: the scenario's disc_vio: graph, else all)")->check(CLI::IsMember({"all", "ring", "range", "none"}));
+  app.add_option("--range", range, "radius of the range graph, m (default: the scenario's disc_vio: range_m, else 5)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--weights", weights, "CI weights (26)")->check(CLI::IsMember({"fixed", "trace"}));
   app.add_option("--schedule", schedule, "one CI update per image (default) or per common feature (the paper; diverges on udel_gore)")
       ->check(CLI::IsMember({"feature", "image"}));
@@ -43,12 +44,11 @@ int main(int argc, char** argv) {
 
   auto s = io::load_vio_scenario(scenario);
   if (duration > 0.0) s.duration = duration;
+  if (!graph.empty()) s.disc_graph = graph;  // over the scenario's disc_vio: graph, range_m (make_team: VioTeam::comm)
+  if (range > 0.0) s.disc_range_m = range;
+  graph = s.disc_graph;
+  range = s.disc_range_m;
   vio_sim::DiscTeamOptions opt;
-  opt.graph = graph == "ring"    ? vio_sim::CommGraph::kRing
-              : graph == "range" ? vio_sim::CommGraph::kRange
-              : graph == "none"  ? vio_sim::CommGraph::kNone
-                                 : vio_sim::CommGraph::kAllToAll;
-  opt.range_m = range;
   opt.ci.neighbour_weight = neighbour_weight;
   opt.schedule = schedule == "image" ? vio::CiSchedule::kPerImage : vio::CiSchedule::kPerFeature;
   opt.ci.weighting = weights == "trace" ? vio::CiWeighting::kTraceOptimal : vio::CiWeighting::kFixed;

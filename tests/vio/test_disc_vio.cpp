@@ -20,6 +20,7 @@
 
 #include "coopnav/io/vio_scenario.hpp"
 #include "coopnav/models/random.hpp"
+#include "coopnav/vio/comm_graph.hpp"
 #include "coopnav/vio/disc_vio.hpp"
 #include "coopnav/vio/state_helper.hpp"
 #include "coopnav/vio_sim/evaluation.hpp"
@@ -544,13 +545,58 @@ TEST(DiscVioTeam, ThreeRobotsAreConservativeAndUseCommonFeaturesWithEitherSchedu
   }
 }
 
+// The one link decision of run_disc_team and the nodes (vio/comm_graph.hpp).
+TEST(CommLinks, RingRangeAllAndNoneAndTheirErrors) {
+  using vio::CommGraph;
+  const std::vector<int> five = {7, 2, 9, 4, 5};  // ring order by id: 2 4 5 7 9
+  const vio::CommLinks ring({CommGraph::kRing, 5.0}, five);
+  EXPECT_TRUE(ring.linked(1, 2, 4));
+  EXPECT_TRUE(ring.linked(1, 4, 2));
+  EXPECT_TRUE(ring.linked(1, 9, 2));  // cyclic
+  EXPECT_FALSE(ring.linked(1, 2, 5));
+  EXPECT_FALSE(ring.linked(1, 4, 7));
+  EXPECT_FALSE(ring.linked(1, 4, 4));
+  const vio::CommLinks ring3({CommGraph::kRing, 5.0}, {1, 2, 3});
+  EXPECT_TRUE(ring3.linked(1, 1, 3) && ring3.linked(1, 1, 2) && ring3.linked(1, 2, 3));  // three: all-to-all
+  const vio::CommLinks all({CommGraph::kAllToAll, 5.0}, five), none({CommGraph::kNone, 5.0}, five);
+  EXPECT_TRUE(all.linked(3, 2, 9));
+  EXPECT_FALSE(all.linked(3, 9, 9));
+  EXPECT_FALSE(none.linked(3, 2, 9));
+  // Range: at most range_m apart at that step's image; after its last image a robot stays where it was.
+  const vio::CommLinks range({CommGraph::kRange, 2.0}, {1, 2},
+                             {{1, {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 0)}},
+                              {2, {Eigen::Vector3d(2, 0, 0), Eigen::Vector3d(0, 2.5, 0)}}});
+  EXPECT_TRUE(range.linked(1, 1, 2));  // exactly 2 m
+  EXPECT_FALSE(range.linked(2, 2, 1));
+  EXPECT_FALSE(range.linked(3, 1, 2));  // robot 2 has left at 2.5 m
+  for (const auto& name : {"all", "ring", "range", "none"}) EXPECT_EQ(vio::to_string(vio::comm_graph_from_string(name)), name);
+  const auto message = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message([] { vio::comm_graph_from_string("star"); }).find("graph: expected 'all', 'ring', 'range' or 'none', got 'star'"),
+            std::string::npos);
+  for (const double r : {0.0, -1.0, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    EXPECT_NE(message([&] { vio::CommLinks({CommGraph::kRange, r}, {1, 2}, {{1, {Eigen::Vector3d::Zero()}}, {2, {Eigen::Vector3d::Zero()}}}); })
+                  .find("range_m: the radius of graph 'range' must be a finite number of metres > 0"),
+              std::string::npos) << r;
+  }
+  EXPECT_NO_THROW(vio::validate({CommGraph::kRing, -1.0}));  // the radius of another graph is not used
+  EXPECT_NE(message([] { vio::CommLinks({CommGraph::kRange, 2.0}, {1, 2}, {{1, {Eigen::Vector3d::Zero()}}}); })
+                .find("no true positions of robot 2"),
+            std::string::npos);
+}
+
 TEST(DiscVioTeam, WithoutLinksEveryRobotIsTheIndependentMsckf) {
   REQUIRE_DATA(vio_test::traj("udel_gore"));
-  const auto team = vio_sim::make_team(gore(3.0), 1);
-  vio_sim::DiscTeamOptions none;
-  none.graph = vio_sim::CommGraph::kNone;
+  auto team = vio_sim::make_team(gore(3.0), 1);
+  team.comm.graph = vio_sim::CommGraph::kNone;
   std::vector<vio_sim::DiscRobotStats> st;
-  const auto d = vio_sim::run_disc_team(team, none, &st);
+  const auto d = vio_sim::run_disc_team(team, {}, &st);
   const auto a = vio_sim::run_team(team);
   ASSERT_EQ(d.size(), a.size());
   for (std::size_t i = 0; i < d.size(); ++i) {
@@ -569,14 +615,13 @@ TEST(DiscVioTeam, WithoutLinksEveryRobotIsTheIndependentMsckf) {
 
 TEST(DiscVioTeam, TheResultDoesNotDependOnTheOrderTheRobotsAreProcessedIn) {
   REQUIRE_DATA(vio_test::traj("udel_gore"));
-  const auto team = vio_sim::make_team(gore(3.0), 2);
+  auto team = vio_sim::make_team(gore(3.0), 2);
+  team.comm = {vio_sim::CommGraph::kRange, 1.6};  // a range graph, links coming and going, exercises the skips too
   vio_sim::VioTeam reversed = team;
   std::reverse(reversed.sims.begin(), reversed.sims.end());
   std::reverse(reversed.members.begin(), reversed.members.end());
-  vio_sim::DiscTeamOptions range;  // a range graph, links coming and going, exercises the skips too
+  vio_sim::DiscTeamOptions range;
   range.schedule = CiSchedule::kPerImage;
-  range.graph = vio_sim::CommGraph::kRange;
-  range.range_m = 1.6;
   std::vector<vio_sim::DiscRobotStats> st;
   const auto a = vio_sim::run_disc_team(team, range, &st);
   const auto b = vio_sim::run_disc_team(reversed, range);

@@ -40,12 +40,7 @@ std::vector<RunResult> run_disc_team(const VioTeam& team, const DiscTeamOptions&
     stats[i].id = team.members[i].id;
     index[team.members[i].id] = i;
   }
-  // Ring neighbours by id.
-  std::vector<std::size_t> by_id(N);
-  for (std::size_t i = 0; i < N; ++i) by_id[i] = i;
-  std::sort(by_id.begin(), by_id.end(), [&](std::size_t a, std::size_t b) { return ids[a] < ids[b]; });
-  std::vector<std::size_t> rank(N);
-  for (std::size_t r = 0; r < N; ++r) rank[by_id[r]] = r;
+  const vio::CommLinks links = comm_links(team);  // the nodes' links too (run_input)
 
   std::size_t K = 0;
   for (const auto& sim : team.sims) K = std::max(K, sim.frames().size());
@@ -54,7 +49,6 @@ std::vector<RunResult> run_disc_team(const VioTeam& team, const DiscTeamOptions&
     std::vector<std::size_t> active;
     std::vector<char> is_active(N, 0);
     std::vector<double> ms_prop(N, 0.0), ms_update(N, 0.0);
-    std::vector<Eigen::Vector3d> p_true(N, Eigen::Vector3d::Zero());
     for (std::size_t i = 0; i < N; ++i) {
       const auto& sim = team.sims[i];
       if (k >= sim.frames().size()) continue;  // this robot's run has ended
@@ -68,24 +62,12 @@ std::vector<RunResult> run_disc_team(const VioTeam& team, const DiscTeamOptions&
       }
       R.propagate_and_clone(f, t_imu);
       ms_prop[i] = ms_since(t0);
-      p_true[i] = sim.truth(f.t_cam + sim.config().camera.t_offset).imu.p_G_I;
       active.push_back(i);
       is_active[i] = 1;
     }
     if (active.empty()) continue;
-    const auto linked = [&](std::size_t a, std::size_t b) {
-      if (a == b) return false;
-      switch (options.graph) {
-        case CommGraph::kAllToAll: return true;
-        case CommGraph::kNone: return false;
-        case CommGraph::kRing: {
-          const std::size_t d = (rank[a] + N - rank[b]) % N;
-          return d == 1 || d == N - 1;
-        }
-        case CommGraph::kRange: return (p_true[a] - p_true[b]).norm() <= options.range_m;
-      }
-      return false;
-    };
+    // Zhu et al. Sec. IV-B: robot i hears and asks only its communication neighbours at this image.
+    const auto linked = [&](std::size_t a, std::size_t b) { return links.linked(static_cast<long>(k) + 1, ids[a], ids[b]); };
     // 2. Each robot hears its linked neighbours' observations (ids) of this image and their window.
     for (std::size_t i : active) {
       for (std::size_t j : active) {
@@ -104,8 +86,9 @@ std::vector<RunResult> run_disc_team(const VioTeam& team, const DiscTeamOptions&
       auto& R = robots[i];
       auto ready = R.take_ready(team.sims[i].frames()[k].t_cam, [&](int jid) {
         const std::size_t j = index.at(jid);
-        return !is_active[j] ? vio::DiscVioRobot::Reach::kAbsent
-               : !linked(i, j) ? vio::DiscVioRobot::Reach::kOutOfRange
+        // No link first, as a node must decide it: it never waits for an unlinked neighbour's frame.
+        return !linked(i, j)   ? vio::DiscVioRobot::Reach::kOutOfRange
+               : !is_active[j] ? vio::DiscVioRobot::Reach::kAbsent
                                : vio::DiscVioRobot::Reach::kYes;
       });
       stats[i].skipped_absent += ready.skipped_absent;

@@ -1,6 +1,7 @@
 #include "coopnav/vio_sim/team.hpp"
 
 #include <map>
+#include <memory>
 
 #include "coopnav/models/random.hpp"
 #include "coopnav/protocol/msckf_node.hpp"
@@ -99,6 +100,8 @@ VioTeam make_team(const io::VioScenario& s, std::uint64_t run) {
   const auto configs = sim_configs(s, run);
   team.sims = VioSimulator::team(configs);
   team.options = vio_options(s);
+  team.comm = {vio::comm_graph_from_string(s.disc_graph), s.disc_range_m};
+  vio::validate(team.comm);
   const auto cams = camera_options(s);
   const auto sig = initial_sigmas(s);
   for (std::size_t i = 0; i < team.sims.size(); ++i) {
@@ -109,8 +112,22 @@ VioTeam make_team(const io::VioScenario& s, std::uint64_t run) {
   return team;
 }
 
+vio::CommLinks comm_links(const VioTeam& team) {
+  std::vector<int> ids;
+  std::map<int, std::vector<Eigen::Vector3d>> positions;
+  for (std::size_t i = 0; i < team.members.size(); ++i) {
+    ids.push_back(team.members[i].id);
+    if (team.comm.graph != vio::CommGraph::kRange) continue;
+    const auto& sim = team.sims[i];
+    auto& p = positions[team.members[i].id];
+    for (const auto& f : sim.frames()) p.push_back(sim.truth(f.t_cam + sim.config().camera.t_offset).imu.p_G_I);
+  }
+  return vio::CommLinks(team.comm, std::move(ids), std::move(positions));
+}
+
 data::RunInput run_input(const VioTeam& team, std::optional<int> only_robot) {
   data::RunInput in;
+  in.team.comm = std::make_shared<const vio::CommLinks>(comm_links(team));
   std::size_t longest = 0;
   for (const auto& sim : team.sims) longest = std::max(longest, sim.frames().size());
   for (std::size_t i = 0; i < team.members.size(); ++i) {

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -19,6 +20,7 @@
 #include "coopnav/estimation/imdcl_agent.hpp"  // TeamMember
 #include "coopnav/models/sensor_data.hpp"
 #include "coopnav/transport/validation.hpp"   // TeamDescription
+#include "coopnav/vio/comm_graph.hpp"
 #include "coopnav/vio/vio_estimator.hpp"
 
 namespace coopnav::data {
@@ -31,6 +33,9 @@ struct TeamConfig {
   std::uint32_t fusion_center_id = 0;
   /// This process's incarnation, stamped into every sequence number it sends (StampedPublisher); 0 in-process.
   std::uint32_t incarnation = 0;
+  /// Visual-inertial, DISC-VIO: who can talk to whom at each step (vio/comm_graph.hpp; for the range graph from
+  /// the simulated world's truth, which every process builds itself: never sent). Null: all-to-all.
+  std::shared_ptr<const vio::CommLinks> comm;
 };
 
 /// A visual-inertial robot: its filter's initial state and options.

@@ -15,6 +15,7 @@
 #include "coopnav/data/run_input.hpp"
 
 #include "coopnav/io/vio_scenario.hpp"
+#include "coopnav/vio/comm_graph.hpp"
 #include "coopnav/vio/disc_robot.hpp"
 #include "coopnav/vio/vio_estimator.hpp"
 #include "coopnav/vio_sim/run.hpp"
@@ -39,10 +40,17 @@ struct VioTeam {
   std::vector<VioSimulator> sims;   ///< ascending id, one map
   std::vector<TeamMember> members;  ///< same order
   vio::VioOptions options;
+  vio::CommGraphOptions comm;  ///< DISC-VIO's communication graph (the scenario's disc_vio: graph, range_m)
 };
 
 /// Builds run r of the scenario. Throws std::runtime_error (trajectory too short, ...).
 VioTeam make_team(const io::VioScenario& scenario, std::uint64_t run);
+
+/// The team's DISC-VIO links (team.comm) over the run; for the range graph every robot's true IMU position at each
+/// of its images (the simulator's truth at the camera time plus the true time offset). The one source of the links
+/// for run_disc_team and for the nodes (run_input: data::TeamConfig::comm), so both give the same run; in an agent
+/// process it comes from the world that process builds, never from messages.
+vio::CommLinks comm_links(const VioTeam& team);
 
 /// The team's run input: every robot's start and frames (only `only_robot`'s frames when given: an agent process).
 /// Frame k-1 is step k; a robot with fewer frames than the longest leaves after its last.
@@ -59,27 +67,20 @@ std::vector<RunResult> run_team(const VioTeam& team, const std::string& algorith
 /// by the robots imaging in that step, features_used the team's count.
 std::vector<RunResult> run_cec_team(const VioTeam& team);
 
-/// Who talks to whom at an image (symmetric links).
-enum class CommGraph {
-  kAllToAll,
-  kRing,   ///< ids in ascending order, each robot linked to the previous and the next (cyclic); N <= 3: all-to-all
-  kRange,  ///< robots whose true positions at that image are at most range_m apart
-  kNone,   ///< no links: every robot is the independent MSCKF
-};
+/// Who talks to whom at an image: vio/comm_graph.hpp (the team's `comm`).
+using vio::CommGraph;
 
 struct DiscTeamOptions {
   vio::CiOptions ci;  ///< the CI weights (26); the MSCKF settings come from the team's options
   vio::CiSchedule schedule = vio::CiSchedule::kPerImage;  ///< vio/disc_vio.hpp: the paper's kPerFeature diverges
-  CommGraph graph = CommGraph::kAllToAll;
-  double range_m = 5.0;  ///< kRange
 };
 
 /// What one robot did over a DISC-VIO run.
 struct DiscRobotStats {
   int id = 0;
   vio::DiscStats totals;  ///< the sums of its DiscUpdater::update statistics over the run (omega_i_sum too)
-  long skipped_absent = 0;        ///< neighbours in N_f that had left or had no image at that step
-  long skipped_out_of_range = 0;  ///< neighbours in N_f without a link at that step
+  long skipped_absent = 0;        ///< linked neighbours in N_f that had left or had no image at that step
+  long skipped_out_of_range = 0;  ///< neighbours in N_f without a link at that step (whether imaging or not)
   long skipped_no_clone = 0;      ///< neighbours in N_f that hold no clone of the feature's observations any more
   long replies_sent = 0;           ///< one per neighbour and image at most
   long links = 0;  ///< Σ over its images of its neighbours at that image
@@ -93,8 +94,9 @@ struct DiscRobotStats {
 /// rules) are common if a neighbour's observation of that id is stored, else independent; for a common one the
 /// neighbours that observed it answer with make_neighbour_reply from their state after this image's propagation
 /// and cloning and before any of this image's updates (every reply of an image is made before any robot updates,
-/// so the result does not depend on the order the robots are processed in); a neighbour that has left, has no
-/// link now or holds no clone of its observations is skipped. The stored observations of a feature are used once.
+/// so the result does not depend on the order the robots are processed in); a neighbour that has no link now
+/// (team.comm, comm_links: counted out of range first, whether it images or not), has left or has no image, or holds
+/// no clone of its observations is skipped. The stored observations of a feature are used once.
 /// Then every robot's DiscUpdater::update, then marginalization. A record's ms_update is the robot's update plus
 /// the replies it made. Per robot, in the order of team.members; `stats` (optional) gets the same order.
 std::vector<RunResult> run_disc_team(const VioTeam& team, const DiscTeamOptions& options = {},
