@@ -35,6 +35,7 @@ struct NodeRun {
   std::map<int, std::vector<vio_sim::RunRecord>> records;
   std::map<int, std::vector<Eigen::MatrixXd>> P;
   std::map<int, std::vector<long>> replies;  ///< the node's replies received so far, after each image
+  std::map<int, long> skipped_absent, skipped_out_of_range;  ///< the node's counts after its last image
   protocol::TeamRunResult result;
 };
 
@@ -53,6 +54,8 @@ NodeRun run_nodes(const vio_sim::VioTeam& team, const data::RunInput& in, const 
     out.records[id].push_back(evaluate[index.at(id)].record(static_cast<int>(n.step() - 1), n.state(), *n.last_frame()));
     out.P[id].push_back(n.state().P);
     out.replies[id].push_back(n.totals().replies);
+    out.skipped_absent[id] = n.skipped_absent();
+    out.skipped_out_of_range[id] = n.skipped_out_of_range();
   });
   return out;
 }
@@ -77,6 +80,85 @@ TEST(DiscVioNodes, ThreeRobotsOnTheBusEqualTheInProcessMathBitForBit) {
   }
   EXPECT_GT(compared, 150);  // 3 robots x ~58 images
   EXPECT_EQ(differs_from_alone, 3);
+}
+
+namespace {
+
+/// Robots 1..n of vio_udel_gore_team8 (offset copies of one trajectory, 1.4-3.2 m apart), the first `seconds`,
+/// with the communication graph of the scenario's disc_vio section.
+vio_sim::VioTeam team8(int n, double seconds, const std::string& graph, double range_m) {
+  auto s = io::load_vio_scenario(std::string(COOPNAV_SOURCE_DIR) + "/configs/scenarios/vio_udel_gore_team8.yaml");
+  s.robots.resize(static_cast<std::size_t>(n));
+  s.duration = seconds;
+  s.disc_graph = graph;
+  s.disc_range_m = range_m;
+  return vio_sim::make_team(s, 0);
+}
+
+}  // namespace
+
+// Five robots (a ring of three would be all-to-all) in a ring and in a range graph whose links come and go: the
+// nodes hear and ask only the neighbours linked at that step (CommLinks, the one decision of run_disc_team), count
+// the others out of range and never wait for them. The radio is cut for real: every DISC-VIO delivery between two
+// robots unlinked at that step is dropped, with no repair rounds, so a node that waited for an unlinked neighbour
+// would stall the step. The run still equals run_disc_team bit for bit, skip counts included.
+TEST(DiscVioNodes, RingAndRangeGraphsOfFiveRobotsEqualTheInProcessMathAndNeverWaitForTheUnlinked) {
+  REQUIRE_DATA(vio_test::traj("udel_gore"));
+  for (const auto& [graph, range_m] : {std::pair<std::string, double>{"ring", 5.0}, {"range", 2.0}}) {
+    SCOPED_TRACE("graph " + graph);
+    const auto team = team8(5, 3.0, graph, range_m);
+    ASSERT_EQ(team.members.size(), 5u);
+    std::vector<vio_sim::DiscRobotStats> stats;
+    const auto direct = vio_sim::run_disc_team(team, {}, &stats);
+    const auto in = vio_sim::run_input(team);
+    ASSERT_TRUE(in.team.comm);
+    const vio::CommLinks links = vio_sim::comm_links(team);
+    long current_step = 1, cut = 0;
+    protocol::InProcessFaults faults;
+    faults.drop = [&](int from, int to, std::string_view topic) {
+      const bool drop = topic.find("Heartbeat") == std::string_view::npos && !links.linked(current_step, from, to);
+      cut += drop;
+      return drop;
+    };
+    faults.after_delivery = [&](long step, transport::InProcessNetwork&, const std::map<int, protocol::AgentNode*>&) {
+      current_step = step + 1;
+    };
+    const NodeRun run = run_nodes(team, in, faults);
+    long links_used = 0, frames = 0, out_of_range = 0, common_used = 0;
+    for (std::size_t i = 0; i < team.members.size(); ++i) {
+      const int id = team.members[i].id;
+      const auto& recs = run.records.at(id);
+      const auto& ref = direct[i].records;
+      ASSERT_EQ(recs.size(), ref.size()) << "robot " << id;
+      for (std::size_t k = 0; k < ref.size(); ++k) {
+        ASSERT_EQ(recs[k].frame, ref[k].frame);
+        ASSERT_EQ(recs[k].p_est, ref[k].p_est) << "robot " << id << " frame " << ref[k].frame;
+        ASSERT_EQ(recs[k].q_est.coeffs(), ref[k].q_est.coeffs()) << "robot " << id << " frame " << ref[k].frame;
+        ASSERT_EQ(recs[k].nees_pos, ref[k].nees_pos) << "robot " << id << " frame " << ref[k].frame;
+        ASSERT_EQ(recs[k].features_used, ref[k].features_used) << "robot " << id << " frame " << ref[k].frame;
+      }
+      EXPECT_EQ(run.P.at(id).back(), direct[i].final_state.P) << "robot " << id;
+      EXPECT_EQ(run.skipped_out_of_range.at(id), stats[i].skipped_out_of_range) << "robot " << id;
+      EXPECT_EQ(run.skipped_absent.at(id), stats[i].skipped_absent) << "robot " << id;
+      links_used += stats[i].links;
+      frames += stats[i].frames;
+      out_of_range += stats[i].skipped_out_of_range;
+      common_used += stats[i].totals.common_used;
+    }
+    // The graph mattered: fewer links than all-to-all, messages cut, and still cooperation.
+    EXPECT_GT(cut, 100);
+    EXPECT_LT(links_used, frames * 4);
+    EXPECT_GT(common_used, 20);
+    if (graph == "ring") {
+      EXPECT_EQ(links_used, frames * 2);  // each robot the previous and the next id, at every image
+    } else {
+      EXPECT_GT(links_used, frames * 1);
+      EXPECT_GT(out_of_range, 0) << "no neighbour of a common feature was ever out of range";
+    }
+    std::printf("[figure] disc_vio nodes, 5 robots, graph %s (range_m %.1f): %ld links over %ld robot-images "
+                "(all-to-all %ld), %ld neighbours skipped out of range, %ld deliveries cut, %ld common features used\n",
+                graph.c_str(), range_m, links_used, frames, frames * 4, out_of_range, cut, common_used);
+  }
 }
 
 TEST(DiscVioNodes, UnderThirtyPercentLossTheRepairsMakeItTheSameRunToTheLastBit) {

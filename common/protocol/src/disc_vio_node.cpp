@@ -3,7 +3,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
+#include <iterator>
 #include <sstream>
 
 #include "coopnav/protocol/algorithm.hpp"
@@ -16,7 +18,10 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 constexpr uint32_t kRepairFrame = 0, kRepairRequest = 1;  ///< RepairRequest::order of a DISC-VIO repair
-constexpr long kKeepSteps = 3;  ///< snapshots and sent messages kept: a neighbour is at most one step behind
+/// Snapshots and sent messages kept at least: a neighbour linked at every step is at most one step behind. One
+/// that was not linked for a while can be further behind (nothing held it back); what it may still ask of its
+/// steps with a link is kept for it as well (needed_by_a_neighbour).
+constexpr long kKeepSteps = 3;
 }  // namespace
 
 DiscVioNode::DiscVioNode(const TeamConfig& team, int id, const data::VioRobot& start, long step0, transport::Bus& bus,
@@ -86,10 +91,14 @@ void DiscVioNode::start_frame(SensorFrame frame) {
   advance();
 }
 
+bool DiscVioNode::linked(long k, int j) const {
+  return j != id() && (!team_.comm || team_.comm->linked(k, id(), j));  // the one decision of run_disc_team
+}
+
 std::set<int> DiscVioNode::present(long k) const {
   std::set<int> out;
   for (int j : ids_) {
-    if (j == id() || lost_.count(j)) continue;
+    if (!linked(k, j) || lost_.count(j)) continue;  // an unlinked neighbour is never waited for
     const auto l = leaves_at_.find(j);
     if (l != leaves_at_.end() && k >= l->second) continue;
     out.insert(j);
@@ -115,9 +124,13 @@ void DiscVioNode::advance() {
       for (const auto& o : m.features()) seen.push_back(o.feature_id());
       robot_.hear(j, seen, m.stamp(), m.oldest_clone());
     }
-    ready_ = robot_.take_ready(t_cam_, [&](int j) {
-      return imaged.count(j) ? vio::DiscVioRobot::Reach::kYes : vio::DiscVioRobot::Reach::kAbsent;
+    ready_ = robot_.take_ready(t_cam_, [&](int j) {  // no link first, as run_disc_team
+      return !linked(step_, j)   ? vio::DiscVioRobot::Reach::kOutOfRange
+             : imaged.count(j) ? vio::DiscVioRobot::Reach::kYes
+                               : vio::DiscVioRobot::Reach::kAbsent;
     });
+    skipped_absent_ += ready_.skipped_absent;
+    skipped_out_of_range_ += ready_.skipped_out_of_range;
     phase_ = Phase::kReplies;
     if (!ready_.requests.empty()) {
       auto req = to_msg(ready_.requests);
@@ -156,19 +169,40 @@ void DiscVioNode::advance() {
   forget_before(step_ - kKeepSteps);
 }
 
+bool DiscVioNode::needed_by_a_neighbour(long s) const {
+  for (int j : ids_) {
+    if (!linked(s, j) || lost_.count(j)) continue;
+    if (const auto l = leaves_at_.find(j); l != leaves_at_.end() && s >= l->second) continue;
+    const auto h = heard_step_.find(j);
+    if (h == heard_step_.end() || h->second <= s) return true;  // j may not have finished step s yet
+  }
+  return false;
+}
+
 void DiscVioNode::forget_before(long k) {
   const long current = phase_ == Phase::kDone ? step_ + 1 : step_;  // what this robot still listens for
   frames_.erase(frames_.begin(), frames_.lower_bound(current));
   replies_.erase(replies_.begin(), replies_.lower_bound(current));
-  snapshots_.erase(snapshots_.begin(), snapshots_.lower_bound(k));
-  sent_frames_.erase(sent_frames_.begin(), sent_frames_.lower_bound(k));
-  sent_requests_.erase(sent_requests_.begin(), sent_requests_.lower_bound(k));
-  sent_replies_.erase(sent_replies_.begin(), sent_replies_.lower_bound(k));
+  const auto forget = [&](auto& by_step) {
+    for (auto it = by_step.begin(); it != by_step.end() && it->first < k;) {
+      it = needed_by_a_neighbour(it->first) ? std::next(it) : by_step.erase(it);
+    }
+  };
+  forget(snapshots_);
+  forget(sent_frames_);
+  forget(sent_requests_);
+  forget(sent_replies_);
+}
+
+void DiscVioNode::heard_from(int j, long step) {
+  auto& h = heard_step_[j];
+  h = std::max(h, step);
 }
 
 void DiscVioNode::on_frame(const msg::FeatureFrame& m) {
   const int j = static_cast<int>(m.sender());
-  if (j == id() || m.step() < step_ || (m.step() == step_ && phase_ != Phase::kFrames)) return;
+  heard_from(j, m.step());
+  if (!linked(m.step(), j) || m.step() < step_ || (m.step() == step_ && phase_ != Phase::kFrames)) return;
   frames_[m.step()].emplace(j, m);  // the first copy; a repaired one is the same
   advance();
 }
@@ -176,6 +210,7 @@ void DiscVioNode::on_frame(const msg::FeatureFrame& m) {
 void DiscVioNode::on_request(const msg::FeatureRequest& m) {
   const int j = static_cast<int>(m.sender());
   if (j == id()) return;
+  heard_from(j, m.step());
   std::vector<vio::FeatureRequest> asked;
   try {
     auto all = requests_from_msg(m);
@@ -219,6 +254,7 @@ void DiscVioNode::answer(int requester, long k, const std::vector<vio::FeatureRe
 
 void DiscVioNode::on_reply(const msg::NeighbourReply& m) {
   const int j = static_cast<int>(m.sender());
+  heard_from(j, m.step());
   if (static_cast<int>(m.requester()) != id() || m.step() != step_ || phase_ != Phase::kReplies) return;
   const auto asked = ready_.requests.find(j);
   if (asked == ready_.requests.end() || replies_[step_].count(j)) return;
@@ -241,6 +277,7 @@ void DiscVioNode::on_reply(const msg::NeighbourReply& m) {
 }
 
 void DiscVioNode::on_repair(const msg::RepairRequest& r) {
+  if (static_cast<int>(r.sender()) != id()) heard_from(static_cast<int>(r.sender()), r.step());
   if (static_cast<int>(r.robot()) != id() || static_cast<int>(r.sender()) == id()) return;
   const long k = r.step();
   if (r.order() == kRepairFrame) {

@@ -9,8 +9,12 @@
 //      empty when it holds none of the features any more), whenever it arrives: a reply never waits for the
 //      replier's own update;
 //   4. once every asked live neighbour's reply is in: the update (EKF, then CI (26)-(29)), marginalization.
-// The team (all-to-all; a robot whose image was not cloned, that has left or whose liveliness is lost is not asked)
-// and every message's content are what vio_sim::run_disc_team uses, so the nodes equal it to the last bit.
+// The team's communication graph (TeamConfig::comm, vio/comm_graph.hpp: all-to-all, ring, range of the true
+// positions, none; Zhu et al. Sec. IV-B's communication neighbours) decides at every step whom it hears and asks: an
+// unlinked neighbour is skipped (out of range) and never waited for, its FeatureFrame ignored. A linked robot whose
+// image was not cloned, that has left or whose liveliness is lost is not asked either. The links and every
+// message's content are what vio_sim::run_disc_team uses (the same CommLinks::linked), so the nodes equal it to the
+// last bit, for every graph.
 // Best-effort QoS: request_repair asks again for what is missing (RepairRequest for a neighbour's FeatureFrame, the
 // FeatureRequest again for a reply, answered from the snapshot); with every message repaired the run is the same
 // run. A malformed message is refused with its reason and changes nothing: a bad reply counts as no reply.
@@ -50,6 +54,10 @@ public:
   /// This robot's DISC-VIO counts summed over its images (replies received, bytes, CI updates, ...).
   const vio::DiscStats& totals() const { return totals_; }
   long replies_sent() const { return replies_sent_; }
+  /// Neighbours of a common feature skipped (as vio_sim::DiscRobotStats): linked but gone or without an image;
+  /// without a link at that step.
+  long skipped_absent() const { return skipped_absent_; }
+  long skipped_out_of_range() const { return skipped_out_of_range_; }
 
 private:
   enum class Phase { kDone, kFrames, kReplies };
@@ -62,10 +70,18 @@ private:
   void on_reply(const msg::NeighbourReply& m);
   void on_repair(const msg::RepairRequest& r);
   void answer(int requester, long step, const std::vector<vio::FeatureRequest>& asked);
-  /// The neighbours that take part in step k (in the team, not left, not lost).
+  /// Whether neighbour j is linked to this robot at step k (team.comm; null: all-to-all).
+  bool linked(long k, int j) const;
+  /// The neighbours that take part in step k (in the team, linked at k, not left, not lost).
   std::set<int> present(long k) const;
   void advance();
+  /// Forgets what was received before the current step, and what was sent or snapshotted before step k unless
+  /// a neighbour linked then may still ask for it (needed_by_a_neighbour).
   void forget_before(long k);
+  /// Whether a neighbour linked at step s has not been heard past step s (any message of a step > s from it means
+  /// it has finished s) and may still ask for this robot's snapshot, frame or reply of s.
+  bool needed_by_a_neighbour(long s) const;
+  void heard_from(int j, long step);
 
   TeamConfig team_;
   std::vector<int> ids_;
@@ -81,6 +97,7 @@ private:
   std::optional<vio::FrameResult> last_;
   std::set<int> lost_;
   std::map<int, long> leaves_at_;  ///< neighbour -> the first step it is no longer in
+  std::map<int, long> heard_step_;  ///< neighbour -> the latest step of any message heard from it
   // What this robot heard, by step: neighbours' frames, the replies to its requests (nullopt: empty or refused).
   std::map<long, std::map<int, msg::FeatureFrame>> frames_;
   std::map<long, std::map<int, std::optional<vio::NeighbourReply>>> replies_;
@@ -93,7 +110,7 @@ private:
   std::map<long, std::map<int, msg::NeighbourReply>> sent_replies_;
   std::map<long, std::map<int, std::vector<vio::FeatureRequest>>> early_requests_;  ///< for steps not started yet
   vio::DiscStats totals_;
-  long rejected_ = 0, rejected_chi2_ = 0, replies_sent_ = 0;
+  long rejected_ = 0, rejected_chi2_ = 0, replies_sent_ = 0, skipped_absent_ = 0, skipped_out_of_range_ = 0;
   RepairStats repair_;
 };
 
