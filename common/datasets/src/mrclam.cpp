@@ -17,10 +17,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string compose(const std::string& file, int line, const std::string& detail) {
-  return file + ":" + std::to_string(line) + ": " + detail;
-}
-
 std::string fmt(double v) {
   std::ostringstream s;
   s.precision(15);
@@ -117,9 +113,6 @@ private:
 };
 
 }  // namespace
-
-DatasetError::DatasetError(std::string file, int line, const std::string& detail)
-    : std::runtime_error(compose(file, line, detail)), file_(std::move(file)), line_(line), detail_(detail) {}
 
 std::map<int, int> read_barcodes(const std::string& path) {
   LineReader r(path, {"subject", "barcode"});

@@ -25,26 +25,12 @@
 
 #include <Eigen/Dense>
 #include <map>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "coopnav/datasets/dataset_error.hpp"
+
 namespace coopnav::datasets {
-
-/// A file of a dataset is wrong. what() reads "<file>:<line>: <detail>" (line 0: the file as a whole,
-/// e.g. it cannot be opened). `file` is the path as opened.
-class DatasetError : public std::runtime_error {
-public:
-  DatasetError(std::string file, int line, const std::string& detail);
-  const std::string& file() const { return file_; }
-  int line() const { return line_; }
-  const std::string& detail() const { return detail_; }
-
-private:
-  std::string file_;
-  int line_;
-  std::string detail_;
-};
 
 struct OdometryRecord {
   double t = 0.0;      ///< s (Unix time)
