@@ -8,8 +8,9 @@ add_library(coopnav_vio_sim
   src/team.cpp
   src/cec_run.cpp
   src/disc_run.cpp
-  src/evaluation.cpp)
+  src/evaluation.cpp
+  src/recorded_stream.cpp)
 target_include_directories(coopnav_vio_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(coopnav_vio_sim PUBLIC coopnav_vio coopnav_data coopnav_protocol coopnav_io coopnav_eval coopnav_models Eigen3::Eigen)
+target_link_libraries(coopnav_vio_sim PUBLIC coopnav_vio coopnav_data coopnav_protocol coopnav_io coopnav_eval coopnav_eval_run coopnav_datasets coopnav_models Eigen3::Eigen)
 target_compile_options(coopnav_vio_sim PRIVATE ${COOPNAV_WARNINGS})
 set_target_properties(coopnav_vio_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)

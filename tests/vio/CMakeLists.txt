@@ -21,3 +21,5 @@ coopnav_add_gtest(NAME test_cec_vio_team SOURCES test_cec_vio_team.cpp LIBS coop
 coopnav_add_gtest(NAME test_disc_vio SOURCES test_disc_vio.cpp LIBS coopnav_vio_sim coopnav_io coopnav_models TIMEOUT 120)
 coopnav_add_gtest(NAME test_disc_vio_nodes SOURCES test_disc_vio_nodes.cpp LIBS coopnav_vio_sim coopnav_protocol coopnav_sim coopnav_io coopnav_eval
   TIMEOUT 240)
+coopnav_add_gtest(NAME test_vio_recorded_stream SOURCES test_recorded_stream.cpp LIBS coopnav_vio_sim coopnav_io
+  TIMEOUT 120)
