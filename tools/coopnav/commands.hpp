@@ -26,6 +26,7 @@ struct McOptions {
   bool plots = true;
   int save_run = -1;        ///< run index (0-based) whose result files are written as run directories
   std::vector<int> robots;  ///< VIO scenarios: keep only these robots (empty: all); the map is then made by these only
+  std::vector<std::string> datasets;  ///< --dataset: recorded OpenVINS streams (or folders of them) instead of a scenario
 };
 /// VIO scenarios (`type: vio`): `coopnav mc` and `coopnav run` dispatch here (vio.cpp).
 void run_vio_mc(const McOptions& options);
@@ -43,6 +44,10 @@ struct VioRunOptions {
   double dds_loss = 0.0;  ///< --dds-loss of every process
 };
 void run_vio_processes(const VioRunOptions& options);
+
+/// Recorded OpenVINS streams (stream.cpp): `coopnav run --dataset STREAM` and `coopnav mc --dataset DIR...`.
+void run_openvins_stream(const std::string& dataset, const std::string& out);
+void run_openvins_streams_mc(const std::vector<std::string>& datasets, const std::string& out);
 
 /// Exit status of the command that ran (commands set it; main returns it).
 int& exit_status();

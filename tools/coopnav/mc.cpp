@@ -377,8 +377,13 @@ void add_mc_command(CLI::App& app) {
   auto o = std::make_shared<McOptions>();
   auto* cmd = app.add_subcommand(
       "mc", "Monte Carlo runs of every algorithm in-process (in-process Bus); VIO scenarios: one MSCKF per robot");
-  cmd->add_option("scenario", o->scenario, "scenario YAML (configs/scenarios/)")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--runs,-n", o->runs, "Monte Carlo runs per algorithm")->required()->check(CLI::PositiveNumber);
+  auto* scenario = cmd->add_option("scenario", o->scenario, "scenario YAML (configs/scenarios/)")->check(CLI::ExistingFile);
+  cmd->add_option("--runs,-n", o->runs, "Monte Carlo runs per algorithm (required with a scenario)")->check(CLI::PositiveNumber);
+  cmd->add_option("--dataset", o->datasets,
+                  "instead of a scenario: recorded OpenVINS streams, each DIR a stream or a folder of streams "
+                  "(../shared/data/openvins_streams); coopnav's MSCKF on each, one after the other, beside OpenVINS")
+      ->check(CLI::ExistingDirectory)
+      ->excludes(scenario);
   std::string valid;
   for (auto a : protocol::all_algorithms()) valid += std::string(valid.empty() ? "" : ",") + protocol::to_string(a);
   cmd->add_option("--algorithms,-a", o->algorithms, "comma-separated subset of " + valid + " (default: all)");
@@ -393,6 +398,12 @@ void add_mc_command(CLI::App& app) {
   cmd->add_option("--robots", o->robots, "VIO scenarios: run only these robot ids (the map is then made by them)")
       ->delimiter(',');
   cmd->callback([o] {
+    if (!o->datasets.empty()) {
+      run_openvins_streams_mc(o->datasets, o->out);
+      return;
+    }
+    if (o->scenario.empty()) throw std::invalid_argument("mc: give a scenario YAML (or --dataset DIR)");
+    if (o->runs < 1) throw std::invalid_argument("mc: --runs is required with a scenario");
     if (!o->robots.empty() && !io::is_vio_scenario(o->scenario))
       throw std::invalid_argument("--robots is for VIO scenarios");
     run_mc(*o);

@@ -17,6 +17,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "coopnav/datasets/openvins_stream.hpp"
 #include "coopnav/eval_run/run_dir.hpp"
 #include "coopnav/io/results.hpp"
 #include "coopnav/io/scenario.hpp"
@@ -439,7 +440,10 @@ void add_run_command(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   auto* cmd = app.add_subcommand("run", "run a scenario with one agent process per robot over Fast DDS");
   cmd->add_option("scenario", o->source.scenario, "scenario YAML (or give --dataset DIR)")->check(CLI::ExistingFile);
-  cmd->add_option("--dataset", o->source.dataset, "replay a dataset directory (UTIAS MRCLAM format) instead")
+  cmd->add_option("--dataset", o->source.dataset,
+                  "replay a dataset directory instead: UTIAS MRCLAM format, or a recorded OpenVINS stream (imu.csv, "
+                  "features.csv, camera.yaml, ...: coopnav's MSCKF in process, compared with the recorded OpenVINS "
+                  "estimate)")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--dataset-config", o->source.dataset_config, "replay/noise config (default configs/mrclam/dataset6.yaml)");
   cmd->add_option("--window", o->source.window, "START,DURATION of the dataset to replay (s)")->delimiter(',')->expected(2);
@@ -486,6 +490,16 @@ void add_run_command(CLI::App& app) {
       ->check(CLI::ExistingDirectory);
   cmd->callback([o] {
     if (!o->fault_plan.empty()) (void)io::load_fault_plan(o->fault_plan);  // a bad plan fails before anything runs
+    if (!o->source.dataset.empty() && datasets::is_openvins_stream(o->source.dataset)) {
+      // One robot on recorded measurements: no team, no DDS; the options of a team run do not apply.
+      if (!o->algorithms.empty() && (o->algorithms.size() != 1 || protocol::algorithm_from_string(o->algorithms[0]).name() != "msckf"))
+        throw std::invalid_argument("--algorithms: an OpenVINS stream runs msckf only");
+      if (!o->fault_plan.empty() || !o->netns.empty() || !o->compare_to.empty() || o->dds_loss > 0 || !o->security.empty())
+        throw std::invalid_argument("an OpenVINS stream runs in process: --fault-plan, --netns, --compare-to, "
+                                    "--dds-loss and --dds-security do not apply");
+      run_openvins_stream(o->source.dataset, o->out);
+      return;
+    }
     if (!o->source.scenario.empty() && io::is_vio_scenario(o->source.scenario)) {
       std::string algs;
       for (const auto& a : o->algorithms) algs += (algs.empty() ? "" : ",") + a;
