@@ -19,3 +19,10 @@ coopnav_add_gtest(NAME test_cli_vio
   LABELS cli multiprocess TIMEOUT 120)
 add_dependencies(test_cli_vio coopnav coopnav-agent coopnav-fusion-center)
 target_compile_definitions(test_cli_vio PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>")
+
+coopnav_add_gtest(NAME test_cli_stream
+  SOURCES test_cli_stream.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS cli TIMEOUT 120)
+add_dependencies(test_cli_stream coopnav)
+target_compile_definitions(test_cli_stream PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>")
