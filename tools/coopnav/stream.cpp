@@ -207,7 +207,7 @@ StreamOutcome run_one_stream(const datasets::OpenVinsStream& stream, const fs::p
 }
 
 void print_header() {
-  std::printf("%-22s %-9s %6s %9s %8s %9s %9s %17s %8s\n", "stream", "estimator", "frames", "ori deg", "pos m",
+  std::printf("%-26s %-9s %6s %9s %8s %9s %9s %17s %8s\n", "stream", "estimator", "frames", "ori deg", "pos m",
               "ANEES ori", "ANEES pos", "95% bounds", "ms/frame");
 }
 
@@ -216,7 +216,7 @@ void print_row(const std::string& name, const char* who, std::size_t frames, dou
   const auto flag = [&](double v) { return b.contains(v) ? " " : "!"; };
   char ms_text[32] = "-";
   if (ms) std::snprintf(ms_text, sizeof ms_text, "%.2f", *ms);
-  std::printf("%-22s %-9s %6zu %9.3f %8.3f %8.2f%s %8.2f%s [%6.3f, %6.3f] %8s\n", name.c_str(), who, frames, ori, pos, no,
+  std::printf("%-26s %-9s %6zu %9.3f %8.3f %8.2f%s %8.2f%s [%6.3f, %6.3f] %8s\n", name.c_str(), who, frames, ori, pos, no,
               flag(no), np, flag(np), b.lower, b.upper, ms_text);
 }
 
