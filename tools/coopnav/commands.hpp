@@ -46,8 +46,8 @@ struct VioRunOptions {
 void run_vio_processes(const VioRunOptions& options);
 
 /// Recorded OpenVINS streams (stream.cpp): `coopnav run --dataset STREAM` and `coopnav mc --dataset DIR...`.
-void run_openvins_stream(const std::string& dataset, const std::string& out);
-void run_openvins_streams_mc(const std::vector<std::string>& datasets, const std::string& out);
+void run_openvins_stream(const std::string& dataset, const std::string& out, bool plots);
+void run_openvins_streams_mc(const std::vector<std::string>& datasets, const std::string& out, bool plots);
 
 /// Exit status of the command that ran (commands set it; main returns it).
 int& exit_status();

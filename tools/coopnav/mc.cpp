@@ -399,7 +399,7 @@ void add_mc_command(CLI::App& app) {
       ->delimiter(',');
   cmd->callback([o] {
     if (!o->datasets.empty()) {
-      run_openvins_streams_mc(o->datasets, o->out);
+      run_openvins_streams_mc(o->datasets, o->out, o->plots);
       return;
     }
     if (o->scenario.empty()) throw std::invalid_argument("mc: give a scenario YAML (or --dataset DIR)");

@@ -497,7 +497,7 @@ void add_run_command(CLI::App& app) {
       if (!o->fault_plan.empty() || !o->netns.empty() || !o->compare_to.empty() || o->dds_loss > 0 || !o->security.empty())
         throw std::invalid_argument("an OpenVINS stream runs in process: --fault-plan, --netns, --compare-to, "
                                     "--dds-loss and --dds-security do not apply");
-      run_openvins_stream(o->source.dataset, o->out);
+      run_openvins_stream(o->source.dataset, o->out, o->plots);
       return;
     }
     if (!o->source.scenario.empty() && io::is_vio_scenario(o->source.scenario)) {

@@ -9,7 +9,8 @@
 // state.csv, read back, and the stream's openvins_estimate.csv.
 //
 // RUN/ (one stream):  agent_1/{estimate.tum, truth.tum, state.csv, vio.csv}, errors.csv (per frame, both estimators:
-// t, e_theta (rad, IMU frame), sigma_theta, e_p (m), sigma_p, NEES), summary.json.
+// t, e_theta (rad, IMU frame), sigma_theta, e_p (m), sigma_p, NEES), summary.json, stream_errors.png
+// (tools/plot/plot_stream.py: both filters' errors with +-3 sigma and NEES against time).
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -254,13 +255,14 @@ std::vector<fs::path> stream_dirs(const std::vector<std::string>& dirs) {
 
 }  // namespace
 
-void run_openvins_stream(const std::string& dataset, const std::string& out_option) {
+void run_openvins_stream(const std::string& dataset, const std::string& out_option, bool plots) {
   const auto stream = datasets::read_openvins_stream(dataset);
   const fs::path out = out_option.empty() ? fs::path("runs") / ("run_" + stream.name + "_" + utc_stamp("%Y%m%d-%H%M%S"))
                                           : fs::path(out_option);
   spdlog::info("run: OpenVINS stream '{}' ({} frames, {} IMU samples, {} observations), coopnav msckf in process -> {}",
                stream.name, stream.frames.size(), stream.imu.size(), stream.observation_count(), out.string());
-  const auto o = run_one_stream(stream, out);
+  auto o = run_one_stream(stream, out);
+  if (plots) plot_and_list(out, "plot_stream.py", o.summary);
   print_header();
   print_outcome(stream.name, o);
   std::printf("load average (1, 5, 15 min): %s before, %s after\n",
@@ -270,7 +272,7 @@ void run_openvins_stream(const std::string& dataset, const std::string& out_opti
   std::fflush(stdout);
 }
 
-void run_openvins_streams_mc(const std::vector<std::string>& datasets, const std::string& out_option) {
+void run_openvins_streams_mc(const std::vector<std::string>& datasets, const std::string& out_option, bool plots) {
   const auto dirs = stream_dirs(datasets);
   const fs::path out = out_option.empty() ? fs::path("runs") / ("mc_openvins_streams_" + utc_stamp("%Y%m%d-%H%M%S"))
                                           : fs::path(out_option);
@@ -288,6 +290,7 @@ void run_openvins_streams_mc(const std::vector<std::string>& datasets, const std
   for (const auto& d : dirs) {
     const auto stream = datasets::read_openvins_stream(d.string());
     outcomes.emplace_back(stream.name, run_one_stream(stream, out / stream.name));
+    if (plots) plot_and_list(out / stream.name, "plot_stream.py", outcomes.back().second.summary);
     summary["streams"][stream.name] = outcomes.back().second.summary;
   }
   print_header();
