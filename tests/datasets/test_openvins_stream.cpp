@@ -11,6 +11,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <random>
 #include <string>
 
 #include "../support/test_data.hpp"
@@ -360,6 +361,8 @@ TEST(OpenVinsStreamReader, BrokenFilesNameFileLineAndColumn) {
       {"yaml_list", with("camera.yaml", "[458.654, 457.296, 367.215, 248.375]", "[458.654, 457.296]"),
        {"camera.yaml:3:", "'cam0.intrinsics' must be a list of 4 numbers"}},
       {"yaml_number", with("camera.yaml", "gravity_mag: 9.81", "gravity_mag: down"), {"camera.yaml:21:", "'gravity_mag' is not a number"}},
+      {"yaml_resolution", with("camera.yaml", "[752, 480]", "[1e300, 480]"),
+       {"camera.yaml:2:", "resolution must be two positive integers"}},
       {"yaml_rotation", with("camera.yaml", "- [1, 0, 0]\n    - [0, 1, 0]", "- [0, 1, 0]\n    - [1, 0, 0]"),
        {"camera.yaml:", "R_ItoC is not the rotation of q_ItoC_jpl_xyzw"}},
       {"yaml_syntax", with("camera.yaml", "imu:\n", "imu: [\n"), {"camera.yaml:", "not valid YAML"}},
@@ -398,6 +401,51 @@ TEST(OpenVinsStreamReader, OptionalFilesAreCheckedWhenPresent) {
   } catch (const DatasetError& e) {
     EXPECT_NE(std::string(e.what()).find("openvins_estimate.csv:1: missing column 'Ppxx'"), std::string::npos) << e.what();
   }
+}
+
+// Bad input never crashes: seeded random edits of the valid stream (bytes replaced by characters that matter to the
+// formats, bytes deleted, lines doubled) either read as a stream that keeps the header's promises or fail with a
+// DatasetError; nothing else escapes.
+TEST(OpenVinsStreamReader, MutatedFilesReadCleanlyOrFailWithDatasetError) {
+  std::mt19937 rng(1);
+  const std::string alphabet = ",\n0123456789.-+eE naNifxyz:[]#{}'\"\t\r";
+  int failed = 0, read = 0;
+  for (int iter = 0; iter < 400; ++iter) {
+    auto files = valid_files();
+    auto it = files.begin();
+    std::advance(it, static_cast<long>(rng() % files.size()));
+    std::string& text = it->second;
+    const int edits = 1 + static_cast<int>(rng() % 4);
+    for (int e = 0; e < edits && !text.empty(); ++e) {
+      const std::size_t at = rng() % text.size();
+      switch (rng() % 3) {
+        case 0: text[at] = alphabet[rng() % alphabet.size()]; break;
+        case 1: text.erase(at, 1); break;
+        default: {
+          const std::size_t start = text.rfind('\n', at) == std::string::npos ? 0 : text.rfind('\n', at) + 1;
+          const std::size_t end = text.find('\n', at);
+          text.insert(start, text.substr(start, end == std::string::npos ? std::string::npos : end - start + 1));
+        }
+      }
+    }
+    const auto dir = write_stream("mutated", files);
+    try {
+      const auto st = read_openvins_stream(dir.string());
+      ++read;
+      for (std::size_t k = 1; k < st.imu.size(); ++k) ASSERT_GT(st.imu[k].t, st.imu[k - 1].t) << it->first << ":\n" << text;
+      for (std::size_t k = 1; k < st.frames.size(); ++k) ASSERT_GT(st.frames[k].t_cam, st.frames[k - 1].t_cam);
+      for (const auto& f : st.frames)
+        for (const auto& o : f.observations) ASSERT_TRUE(o.uv.allFinite() && o.uv_norm.allFinite());
+      ASSERT_NEAR(st.initial.imu.q_I_G.norm(), 1.0, 1e-12);
+      ASSERT_GT(st.initial_variance.minCoeff(), 0.0);
+    } catch (const DatasetError&) {
+      ++failed;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "not a DatasetError: " << e.what() << "\n" << it->first << ":\n" << text;
+    }
+  }
+  EXPECT_GT(failed, 100);  // the edits do break files
+  EXPECT_GT(read, 10);     // and some leave them valid (a changed digit)
 }
 
 }  // namespace

@@ -185,10 +185,12 @@ std::vector<double> yaml_numbers(const std::string& path, const YAML::Node& n, c
 vio::CameraCalib read_camera(const std::string& path, const YAML::Node& cam, const std::string& key, double t_offset) {
   vio::CameraCalib c;
   const auto res = yaml_numbers(path, child(path, cam, "resolution", key), key + ".resolution", 2);
+  for (double r : res) {  // checked before the cast (a double out of int's range is undefined behaviour)
+    if (!(r >= 1 && r <= 1e6) || r != std::floor(r))
+      yaml_fail(path, cam["resolution"], key + ".resolution must be two positive integers (at most 1e6)");
+  }
   c.width = static_cast<int>(res[0]);
   c.height = static_cast<int>(res[1]);
-  if (c.width <= 0 || c.height <= 0 || c.width != res[0] || c.height != res[1])
-    yaml_fail(path, cam["resolution"], key + ".resolution must be two positive integers");
   const auto k = yaml_numbers(path, child(path, cam, "intrinsics", key), key + ".intrinsics", 4);
   const auto model_node = child(path, cam, "distortion_model", key);
   const std::string model = model_node.as<std::string>("");
@@ -242,6 +244,10 @@ std::vector<vio::ImuSample> read_stream_imu(const std::string& path) {
   return out;
 }
 
+namespace {
+StreamCalibration calibration_from_yaml(const std::string& path, const YAML::Node& root);
+}  // namespace
+
 StreamCalibration read_stream_calibration(const std::string& path) {
   YAML::Node root;
   try {
@@ -252,6 +258,16 @@ StreamCalibration read_stream_calibration(const std::string& path) {
     throw DatasetError(path, e.mark.line >= 0 ? e.mark.line + 1 : 0, "not valid YAML: " + e.msg);
   }
   if (!root.IsMap()) throw DatasetError(path, 0, "expected a map with cam0, imu, ...");
+  try {
+    return calibration_from_yaml(path, root);
+  } catch (const YAML::Exception& e) {  // whatever the checks above missed is still this file's error
+    throw DatasetError(path, e.mark.line >= 0 ? e.mark.line + 1 : 0, "unexpected YAML structure: " + e.msg);
+  }
+}
+
+namespace {
+
+StreamCalibration calibration_from_yaml(const std::string& path, const YAML::Node& root) {
   StreamCalibration c;
   const double t_offset =
       root["time_offset_cam_imu"] ? yaml_number(path, root["time_offset_cam_imu"], "time_offset_cam_imu") : 0.0;
@@ -273,10 +289,16 @@ StreamCalibration read_stream_calibration(const std::string& path) {
   }
   c.imu_noise.gravity = yaml_number(path, child(path, root, "gravity_mag", ""), "gravity_mag");
   if (root["camera_rate_hz"]) c.camera_rate_hz = yaml_number(path, root["camera_rate_hz"], "camera_rate_hz");
-  if (root["features_per_frame_max"])
-    c.max_features_per_frame = static_cast<int>(yaml_number(path, root["features_per_frame_max"], "features_per_frame_max"));
+  if (root["features_per_frame_max"]) {
+    const double n = yaml_number(path, root["features_per_frame_max"], "features_per_frame_max");
+    if (!(n >= 0 && n <= 1e6) || n != std::floor(n))
+      yaml_fail(path, root["features_per_frame_max"], "'features_per_frame_max' must be an integer in [0, 1e6]");
+    c.max_features_per_frame = static_cast<int>(n);
+  }
   return c;
 }
+
+}  // namespace
 
 std::vector<StreamFrame> read_stream_features(const std::string& path, int num_cams) {
   CsvReader r(path, {"t", "cam", "id", "u", "v", "un", "vn"});
@@ -393,6 +415,10 @@ StreamTiming read_stream_timing(const std::string& path) {
   }
   for (const char* k : {"frames", "imu", "feed_time_total_s", "per_frame_ms"}) {
     if (!kv.count(k)) throw DatasetError(path, 1, std::string("missing key '") + k + "'");
+  }
+  for (const char* k : {"frames", "imu"}) {  // counts, checked before the cast
+    if (!(kv[k] >= 0 && kv[k] <= 1e15) || kv[k] != std::floor(kv[k]))
+      throw DatasetError(path, 1, std::string("'") + k + "' must be a non-negative integer");
   }
   return {static_cast<long>(kv["frames"]), static_cast<long>(kv["imu"]), kv["feed_time_total_s"], kv["per_frame_ms"]};
 }
