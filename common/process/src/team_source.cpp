@@ -5,6 +5,7 @@
 #include "coopnav/datasets/mrclam.hpp"
 #include "coopnav/datasets/mrclam_config.hpp"
 #include "coopnav/datasets/mrclam_run.hpp"
+#include "coopnav/datasets/openvins_stream.hpp"
 #include "coopnav/io/scenario.hpp"
 #include "coopnav/io/vio_scenario.hpp"
 #include "coopnav/sim/simulator.hpp"
@@ -108,6 +109,11 @@ TeamSource load_team_source(const SourceOptions& o, std::optional<int> only_robo
       src.input = protocol::simulated_run(sim, o.run);
     }
     return src;
+  }
+  if (datasets::is_openvins_stream(o.dataset)) {
+    // A recorded OpenVINS stream is one robot's measurements: `coopnav run --dataset` runs it in process.
+    throw std::invalid_argument(o.dataset + ": a recorded OpenVINS stream runs in process (`coopnav run --dataset " +
+                                o.dataset + "` or `coopnav mc --dataset DIR`), not as agent processes");
   }
   const std::string config = !o.dataset_config.empty()
                                  ? o.dataset_config
