@@ -18,9 +18,11 @@ public:
   void start(const protocol::AgentNode& node) override { record(node); }
   void record(const protocol::AgentNode& node) override {
     const auto e = node.estimate();
+    // Truth first: an agent killed between two of these writes leaves a truth line without its state line (which
+    // the evaluation ignores), never a state line without its truth (which it refuses).
+    if (truth_) files_.truth->write_pose2(e.t, truth_->at(static_cast<std::size_t>(e.step)).head<3>());
     files_.estimate.write_pose2(e.t, e.x.head<3>());
     files_.state.write(e.t, e.step, e.x, e.P);
-    if (truth_) files_.truth->write_pose2(e.t, truth_->at(static_cast<std::size_t>(e.step)).head<3>());
   }
 
 private:
@@ -48,8 +50,8 @@ public:
     const auto& msckf = dynamic_cast<const protocol::VioNode&>(node);
     if (!msckf.last_frame()) return;  // an image before the filter's start
     const auto r = evaluate_.record(static_cast<int>(msckf.step() - 1), msckf.state(), *msckf.last_frame());
+    truth_->write_pose3(r.t, r.p_true, r.q_true);  // truth first, as PlanarFiles::record
     estimate_->write_pose3(r.t, r.p_est, r.q_est);
-    truth_->write_pose3(r.t, r.p_true, r.q_true);
     const auto e = node.estimate();
     state_->write(e.t, e.step, e.x, e.P);
     records_.push_back(r);

@@ -569,6 +569,10 @@ TEST(CommLinks, RingRangeAllAndNoneAndTheirErrors) {
   EXPECT_TRUE(range.linked(1, 1, 2));  // exactly 2 m
   EXPECT_FALSE(range.linked(2, 2, 1));
   EXPECT_FALSE(range.linked(3, 1, 2));  // robot 2 has left at 2.5 m
+  // A robot outside the team (a message of an unknown sender) has no link and throws nothing.
+  EXPECT_FALSE(range.linked(1, 1, 3));
+  EXPECT_FALSE(all.linked(1, 2, 3));
+  EXPECT_FALSE(ring.linked(1, 2, 3));
   for (const auto& name : {"all", "ring", "range", "none"}) EXPECT_EQ(vio::to_string(vio::comm_graph_from_string(name)), name);
   const auto message = [](const std::function<void()>& f) {
     try {

@@ -46,7 +46,8 @@ CommLinks::CommLinks(CommGraphOptions options, std::vector<int> team, std::map<i
 }
 
 bool CommLinks::linked(long step, int a, int b) const {
-  if (a == b) return false;
+  const auto in_team = [&](int id) { return std::binary_search(team_.begin(), team_.end(), id); };
+  if (a == b || !in_team(a) || !in_team(b)) return false;  // a robot outside the team (a bad message) has no link
   switch (options_.graph) {
     case CommGraph::kAllToAll: return true;
     case CommGraph::kNone: return false;
