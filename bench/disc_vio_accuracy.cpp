@@ -26,32 +26,40 @@ double ms_per_frame(const nlohmann::json& s) {
 int main(int argc, char** argv) {
   using namespace coopnav;
   CLI::App app{"DISC-VIO vs the independent MSCKF on a VIO scenario (Zhu et al., ICRA 2021, Table II form)"};
-  std::string scenario, graph, weights = "fixed", schedule = "image";
+  std::string scenario, graph, weights, schedule;
   int runs = 3, first = 0;
-  double range = 0.0, duration = 0.0, neighbour_weight = 0.008;
+  double range = 0.0, duration = 0.0, neighbour_weight = 0.0;
   app.add_option("scenario", scenario, "VIO scenario YAML")->required();
   app.add_option("--runs", runs, "Monte Carlo runs");
   app.add_option("--first", first, "first run index (seed)");
   app.add_option("--graph", graph, "communication graph (default: the scenario's disc_vio: graph, else all)")->check(CLI::IsMember({"all", "ring", "range", "none"}));
   app.add_option("--range", range, "radius of the range graph, m (default: the scenario's disc_vio: range_m, else 5)")
       ->check(CLI::PositiveNumber);
-  app.add_option("--weights", weights, "CI weights (26)")->check(CLI::IsMember({"fixed", "trace"}));
-  app.add_option("--schedule", schedule, "one CI update per image (default) or per common feature (the paper; diverges on udel_gore)")
+  app.add_option("--weights", weights, "CI weights (26) (default: the scenario's disc_vio: weights, else fixed)")
+      ->check(CLI::IsMember({"fixed", "trace"}));
+  app.add_option("--schedule", schedule,
+                 "one CI update per image (default) or per common feature (the paper; diverges on udel_gore); "
+                 "default: the scenario's disc_vio: schedule")
       ->check(CLI::IsMember({"feature", "image"}));
   app.add_option("--duration", duration, "simulated seconds (0: the scenario's)");
-  app.add_option("--neighbour-weight", neighbour_weight, "fixed CI weight of each neighbour (paper: 0.008)");
+  app.add_option("--neighbour-weight", neighbour_weight,
+                 "fixed CI weight of each neighbour (default: the scenario's disc_vio: neighbour_weight, else the "
+                 "paper's 0.008)")
+      ->check(CLI::Range(1e-12, 0.5));
   CLI11_PARSE(app, argc, argv);
 
   auto s = io::load_vio_scenario(scenario);
   if (duration > 0.0) s.duration = duration;
   if (!graph.empty()) s.disc_graph = graph;  // over the scenario's disc_vio: graph, range_m (make_team: VioTeam::comm)
   if (range > 0.0) s.disc_range_m = range;
+  if (!weights.empty()) s.disc_weights = weights;  // over the scenario's disc_vio: (make_team: VioTeam::disc)
+  if (!schedule.empty()) s.disc_schedule = schedule;
+  if (neighbour_weight > 0.0) s.disc_neighbour_weight = neighbour_weight;
   graph = s.disc_graph;
   range = s.disc_range_m;
-  vio_sim::DiscTeamOptions opt;
-  opt.ci.neighbour_weight = neighbour_weight;
-  opt.schedule = schedule == "image" ? vio::CiSchedule::kPerImage : vio::CiSchedule::kPerFeature;
-  opt.ci.weighting = weights == "trace" ? vio::CiWeighting::kTraceOptimal : vio::CiWeighting::kFixed;
+  weights = s.disc_weights;
+  schedule = s.disc_schedule;
+  neighbour_weight = s.disc_neighbour_weight;
   vio_sim::VioMonteCarlo ind(s.rpe_segments), disc(s.rpe_segments);
   std::map<int, vio_sim::DiscRobotStats> totals;
   std::map<int, double> sigma_ind, sigma_disc, sigma_ind_last, sigma_disc_last;  // sqrt(tr P_pp): mean, last frame
@@ -65,7 +73,7 @@ int main(int argc, char** argv) {
     t0 = std::chrono::steady_clock::now();
     std::vector<vio_sim::RunResult> b;
     try {
-      b = vio_sim::run_disc_team(team, opt, &st);
+      b = vio_sim::run_disc_team(team, team.disc, &st);
     } catch (const std::runtime_error& e) {
       std::printf("run %d: %s\n", r, e.what());
       return 1;

@@ -84,6 +84,14 @@ TEST(VioScenario, ParsesWithDefaultsOfTableI) {
       d.write("range.yaml", std::string(kBase) + "disc_vio:\n  graph: range\n  range_m: 2.5\n"));
   EXPECT_EQ(ranged.disc_graph, "range");
   EXPECT_DOUBLE_EQ(ranged.disc_range_m, 2.5);
+  EXPECT_EQ(s.disc_weights, "fixed");
+  EXPECT_DOUBLE_EQ(s.disc_neighbour_weight, 0.008);
+  EXPECT_EQ(s.disc_schedule, "image");
+  const auto ci = io::load_vio_scenario(
+      d.write("ci.yaml", std::string(kBase) + "disc_vio: {weights: trace, neighbour_weight: 0.02, schedule: feature}\n"));
+  EXPECT_EQ(ci.disc_weights, "trace");
+  EXPECT_DOUBLE_EQ(ci.disc_neighbour_weight, 0.02);
+  EXPECT_EQ(ci.disc_schedule, "feature");
   EXPECT_TRUE(io::is_vio_scenario(d.write("ok2.yaml", kBase)));
   const auto off = io::load_vio_scenario(d.write("off.yaml", replace_line(kBase, 11, "  clones: 11\n  zero_parallax_updates: false")));
   EXPECT_FALSE(off.zero_parallax_updates);
@@ -137,6 +145,12 @@ TEST(VioScenario, ErrorsNameFileLineAndKey) {
       {14, "  sigma: {ext_theta_deg: 1.0}\ndisc_vio: {graph: range, range_m: .nan}",
        ":15: disc_vio.range_m: expected a finite number, got '.nan'"},
       {14, "  sigma: {ext_theta_deg: 1.0}\ndisc_vio: {graph: range, radius: 3}", ":15: disc_vio.radius: unknown key 'radius'"},
+      {14, "  sigma: {ext_theta_deg: 1.0}\ndisc_vio: {weights: optimal}",
+       ":15: disc_vio.weights: expected 'fixed' or 'trace', got 'optimal'"},
+      {14, "  sigma: {ext_theta_deg: 1.0}\ndisc_vio: {neighbour_weight: 0.6}",
+       ":15: disc_vio.neighbour_weight: expected a weight below 0.5"},
+      {14, "  sigma: {ext_theta_deg: 1.0}\ndisc_vio: {schedule: batch}",
+       ":15: disc_vio.schedule: expected 'image' or 'feature', got 'batch'"},
   };
   for (const auto& c : cases) {
     const std::string file = d.write("bad.yaml", replace_line(kBase, c.line, c.with));

@@ -82,6 +82,38 @@ TEST(DiscVioNodes, ThreeRobotsOnTheBusEqualTheInProcessMathBitForBit) {
   EXPECT_EQ(differs_from_alone, 3);
 }
 
+// The CI options of the scenario's disc_vio: section (weights, neighbour_weight) reach every node: the nodes equal
+// run_disc_team with the team's options bit for bit, and the options mattered (the run differs from the default's).
+TEST(DiscVioNodes, TheScenariosCiWeightsReachTheNodesAndTheyEqualTheInProcessMathBitForBit) {
+  REQUIRE_DATA(vio_test::traj("udel_gore"));
+  for (const auto& [weights, neighbour_weight] : {std::pair<std::string, double>{"trace", 0.008}, {"fixed", 0.02}}) {
+    SCOPED_TRACE("weights " + weights + ", neighbour_weight " + std::to_string(neighbour_weight));
+    auto s = io::load_vio_scenario(std::string(COOPNAV_SOURCE_DIR) + "/configs/scenarios/vio_udel_gore.yaml");
+    s.duration = 3.0;
+    s.disc_weights = weights;
+    s.disc_neighbour_weight = neighbour_weight;
+    const auto team = vio_sim::make_team(s, 0);
+    EXPECT_EQ(team.disc.ci.weighting,
+              weights == "trace" ? vio::CiWeighting::kTraceOptimal : vio::CiWeighting::kFixed);
+    const auto on_bus = vio_sim::run_team(team, "disc_vio");
+    std::vector<vio_sim::DiscRobotStats> stats;
+    const auto direct = vio_sim::run_disc_team(team, team.disc, &stats);
+    const auto paper = vio_sim::run_disc_team(team, {});  // fixed weights of 0.008
+    int compared = 0, used = 0, differs = 0;
+    ASSERT_NO_FATAL_FAILURE(vio_test::expect_bit_equal_runs(team, on_bus, direct, &compared, &used));
+    for (std::size_t i = 0; i < direct.size(); ++i) {
+      differs += direct[i].final_state.P != paper[i].final_state.P;
+      const auto& t = stats[i].totals;
+      EXPECT_GT(t.common_used, 5) << "robot " << team.members[i].id;
+      if (weights == "fixed") {  // ω_i = 1 − L ω_j with this ω_j
+        EXPECT_NEAR(t.omega_i_sum, t.ci_updates - neighbour_weight * t.neighbour_terms, 1e-9 * t.ci_updates);
+      }
+    }
+    EXPECT_GT(compared, 60);
+    EXPECT_EQ(differs, 3) << "the scenario's CI options changed nothing";
+  }
+}
+
 namespace {
 
 /// Robots 1..n of vio_udel_gore_team8 (offset copies of one trajectory, 1.4-3.2 m apart), the first `seconds`,

@@ -48,9 +48,15 @@ public:
     if (auto f = root_.opt("estimator")) estimator(*f);
     if (auto f = root_.opt("initial")) initial(*f);
     if (auto f = root_.opt("disc_vio")) {
-      f->allow_keys({"graph", "range_m"});
+      f->allow_keys({"graph", "range_m", "weights", "neighbour_weight", "schedule"});
       if (auto g = f->opt("graph")) s_.disc_graph = g->one_of({"all", "ring", "range", "none"});  // vio/comm_graph.hpp
       if (auto g = f->opt("range_m")) s_.disc_range_m = g->positive();
+      if (auto g = f->opt("weights")) s_.disc_weights = g->one_of({"fixed", "trace"});  // vio/disc_vio.hpp
+      if (auto g = f->opt("neighbour_weight")) {
+        s_.disc_neighbour_weight = g->positive();
+        if (!(s_.disc_neighbour_weight < 0.5)) g->fail("expected a weight below 0.5 (ω_i = 1 − L ω_j must stay positive)");
+      }
+      if (auto g = f->opt("schedule")) s_.disc_schedule = g->one_of({"image", "feature"});
     }
     if (auto f = root_.opt("metrics")) {
       f->allow_keys({"rpe_segments"});
@@ -230,7 +236,11 @@ nlohmann::json to_json(const VioScenario& s) {
                     {"bg", s.sigma_bg}, {"ba", s.sigma_ba}, {"time_offset", s.sigma_time_offset},
                     {"ext_theta_deg", s.sigma_ext_theta / kDeg2Rad}, {"ext_pos", s.sigma_ext_pos},
                     {"focal", s.sigma_focal}, {"center", s.sigma_center}, {"distortion", s.sigma_distortion}}}};
-  j["disc_vio"] = {{"graph", s.disc_graph}, {"range_m", s.disc_range_m}};
+  j["disc_vio"] = {{"graph", s.disc_graph},
+                   {"range_m", s.disc_range_m},
+                   {"weights", s.disc_weights},
+                   {"neighbour_weight", s.disc_neighbour_weight},
+                   {"schedule", s.disc_schedule}};
   j["metrics"] = {{"rpe_segments", s.rpe_segments}};
   return j;
 }

@@ -349,7 +349,7 @@ std::string DiscVioNode::status() const {
 
 std::unique_ptr<AgentNode> make_disc_vio_node(NodeSetup s) {
   return std::make_unique<DiscVioNode>(s.team, s.self.id, *s.vio, s.step0, s.bus, s.validator,
-                                       vio::DiscOptions{s.vio->options.msckf, {}, vio::CiSchedule::kPerImage});
+                                       vio::DiscOptions{s.vio->options.msckf, s.team.disc_ci, s.team.disc_schedule});
 }
 
 }  // namespace coopnav::protocol

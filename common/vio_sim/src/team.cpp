@@ -102,6 +102,9 @@ VioTeam make_team(const io::VioScenario& s, std::uint64_t run) {
   team.options = vio_options(s);
   team.comm = {vio::comm_graph_from_string(s.disc_graph), s.disc_range_m};
   vio::validate(team.comm);
+  team.disc.ci.weighting = s.disc_weights == "trace" ? vio::CiWeighting::kTraceOptimal : vio::CiWeighting::kFixed;
+  team.disc.ci.neighbour_weight = s.disc_neighbour_weight;
+  team.disc.schedule = s.disc_schedule == "feature" ? vio::CiSchedule::kPerFeature : vio::CiSchedule::kPerImage;
   const auto cams = camera_options(s);
   const auto sig = initial_sigmas(s);
   for (std::size_t i = 0; i < team.sims.size(); ++i) {
@@ -128,6 +131,8 @@ vio::CommLinks comm_links(const VioTeam& team) {
 data::RunInput run_input(const VioTeam& team, std::optional<int> only_robot) {
   data::RunInput in;
   in.team.comm = std::make_shared<const vio::CommLinks>(comm_links(team));
+  in.team.disc_ci = team.disc.ci;
+  in.team.disc_schedule = team.disc.schedule;
   std::size_t longest = 0;
   for (const auto& sim : team.sims) longest = std::max(longest, sim.frames().size());
   for (std::size_t i = 0; i < team.members.size(); ++i) {

@@ -21,6 +21,7 @@
 #include "coopnav/models/sensor_data.hpp"
 #include "coopnav/transport/validation.hpp"   // TeamDescription
 #include "coopnav/vio/comm_graph.hpp"
+#include "coopnav/vio/disc_vio.hpp"  // CiOptions, CiSchedule
 #include "coopnav/vio/vio_estimator.hpp"
 
 namespace coopnav::data {
@@ -36,6 +37,9 @@ struct TeamConfig {
   /// Visual-inertial, DISC-VIO: who can talk to whom at each step (vio/comm_graph.hpp; for the range graph from
   /// the simulated world's truth, which every process builds itself: never sent). Null: all-to-all.
   std::shared_ptr<const vio::CommLinks> comm;
+  /// Visual-inertial, DISC-VIO: the CI weights (26) and schedule every robot uses (the scenario's disc_vio:).
+  vio::CiOptions disc_ci;
+  vio::CiSchedule disc_schedule = vio::CiSchedule::kPerImage;
 };
 
 /// A visual-inertial robot: its filter's initial state and options.

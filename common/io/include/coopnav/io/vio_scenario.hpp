@@ -65,6 +65,9 @@ struct VioScenario {
   // (vio/comm_graph.hpp; the paper's simulations link every robot)
   std::string disc_graph = "all";  ///< all | ring | range | none
   double disc_range_m = 5.0;       ///< graph range: the radius (m) between true positions at an image
+  std::string disc_weights = "fixed";  ///< CI weights (26): fixed (the paper's ω_j) | trace (minimizing tr of (28))
+  double disc_neighbour_weight = 0.008;  ///< ω_j of the fixed weights (Sec. V)
+  std::string disc_schedule = "image";   ///< one CI update per image | per common feature (the paper's; diverges)
 
   // metrics
   std::vector<double> rpe_segments = {8.0, 16.0, 24.0, 32.0, 40.0};  ///< m (ov_eval defaults)

@@ -36,11 +36,17 @@ struct TeamMember {
   vio::State initial;
 };
 
+struct DiscTeamOptions {
+  vio::CiOptions ci;  ///< the CI weights (26); the MSCKF settings come from the team's options
+  vio::CiSchedule schedule = vio::CiSchedule::kPerImage;  ///< vio/disc_vio.hpp: the paper's kPerFeature diverges
+};
+
 struct VioTeam {
   std::vector<VioSimulator> sims;   ///< ascending id, one map
   std::vector<TeamMember> members;  ///< same order
   vio::VioOptions options;
   vio::CommGraphOptions comm;  ///< DISC-VIO's communication graph (the scenario's disc_vio: graph, range_m)
+  DiscTeamOptions disc;        ///< DISC-VIO's CI weights and schedule (the scenario's disc_vio: weights, ...)
 };
 
 /// Builds run r of the scenario. Throws std::runtime_error (trajectory too short, ...).
@@ -70,10 +76,6 @@ std::vector<RunResult> run_cec_team(const VioTeam& team);
 /// Who talks to whom at an image: vio/comm_graph.hpp (the team's `comm`).
 using vio::CommGraph;
 
-struct DiscTeamOptions {
-  vio::CiOptions ci;  ///< the CI weights (26); the MSCKF settings come from the team's options
-  vio::CiSchedule schedule = vio::CiSchedule::kPerImage;  ///< vio/disc_vio.hpp: the paper's kPerFeature diverges
-};
 
 /// What one robot did over a DISC-VIO run.
 struct DiscRobotStats {
