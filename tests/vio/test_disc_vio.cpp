@@ -521,7 +521,7 @@ TEST(DiscVioTeam, ThreeRobotsAreConservativeAndUseCommonFeaturesWithEitherSchedu
       pos_ind += ind.summary(id)["pos_rmse_m"].get<double>();
     }
     // One CI update per image (the default) already helps in 5 s (the paper's schedule needs longer to show it, or
-    // never does: docs/cooperative_vio.md).
+    // never does: docs/disc_vio.md).
     if (schedule == CiSchedule::kPerImage) {
       EXPECT_LT(pos_disc, pos_ind) << "the team's position RMSE, DISC-VIO vs independent";
     }

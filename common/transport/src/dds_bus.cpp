@@ -559,7 +559,7 @@ namespace {
 // The VIO lockstep topics carry a robot's whole state or a reply's covariance (60-200 kB a sample) once or a few
 // times per image, and no step waits on more than the last few of them (a repair sends again what is missing): a
 // writer keeps the last kVioHistory of its samples instead of the profile's depth (4000: a 3-robot CEC-VIO run over
-// the whole of udel_gore grew to 1.2 GB at the centre and 0.5 GB per agent, docs/cooperative_vio.md).
+// the whole of udel_gore grew to 1.2 GB at the centre and 0.5 GB per agent, docs/cec_vio.md).
 constexpr int kVioHistory = 64;
 bool vio_state_topic(std::string_view topic) {
   for (const char* t : {"coopnav/FeatureFrame", "coopnav/FeatureRequest", "coopnav/CloneWindow", "coopnav/CecVioState",

@@ -1,7 +1,7 @@
 // CEC-VIO (Zhu, Yang, Ren, Huang, "Cooperative Visual-Inertial Odometry", ICRA 2021, Sec. III) as nodes on a Bus:
 // every robot propagates and clones its own state and cross-covariance factors, the centre (the fusion-center
 // process, or the team runner's centre) collects every robot's features of each image and updates the joint state,
-// in lockstep per image (docs/cooperative_vio.md, "Processes"):
+// in lockstep per image (docs/cec_vio.md, "CEC-VIO as processes"):
 //   1. robot i: propagation (12), (14) and cloning (15) of its state and factors, then FeatureFrame (the image's
 //      features) and CecVioState (its state, P_ii and factors sigma_ij), both for step k;
 //   2. centre, once every live robot's pair of step k is in: the trigger rules (cec_centre.hpp), (16)-(19) and (13)

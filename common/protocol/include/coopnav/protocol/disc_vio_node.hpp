@@ -1,6 +1,6 @@
 // DISC-VIO (Zhu, Yang, Ren, Huang, "Cooperative Visual-Inertial Odometry", ICRA 2021, Sec. IV) as a robot node on a
 // Bus: every robot keeps only its own state (vio/disc_robot.hpp) and talks to its neighbours, no centre. One image
-// step k at robot i (docs/cooperative_vio.md, "DISC-VIO processes"):
+// step k at robot i (docs/disc_vio.md, "DISC-VIO as processes"):
 //   1. propagation (12) and cloning (15); a snapshot of the state and its observations for the replies of step k;
 //      FeatureFrame of step k (the image's feature ids and pixels, whether it was cloned, the oldest clone);
 //   2. once every live neighbour's FeatureFrame of step k is in: hear them, take the tracks to use, classify

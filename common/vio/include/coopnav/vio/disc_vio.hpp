@@ -49,7 +49,7 @@
 // in VIO), and gets back at most the ω_j-weighted neighbours' information there: with the 10-20 common features
 // per image of three robots on one path, the paper's schedule makes those variances grow geometrically and the
 // filter diverges within a minute on udel_gore; one CI update per image stays bounded and conservative and gives
-// the paper's accuracy gains (docs/cooperative_vio.md has the figures). Both are (26)-(29) exactly; they differ
+// the paper's accuracy gains (docs/disc_vio.md has the figures). Both are (26)-(29) exactly; they differ
 // in how often the 1/ω_i inflation is paid.
 #pragma once
 
