@@ -70,9 +70,9 @@ void write_run_dir(const fs::path& dir, const protocol::RunInput& input, const p
     io::AgentFiles files(dir, id, n, true);
     const auto& truth = input.truth.at(id);
     for (const auto& e : track.estimates) {
+      files.truth->write_pose2(e.t, truth.at(static_cast<std::size_t>(e.step)).head<3>());  // first: as the agents
       files.estimate.write_pose2(e.t, e.x.head<3>());
       files.state.write(e.t, e.step, e.x, e.P);
-      files.truth->write_pose2(e.t, truth.at(static_cast<std::size_t>(e.step)).head<3>());
     }
   }
 }
