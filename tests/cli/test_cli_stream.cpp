@@ -73,6 +73,16 @@ TEST(CliStream, ABrokenStreamIsRefusedNamingFileLineAndColumn) {
   EXPECT_NE(m.output.find("features.csv:1: missing column 'vn'"), std::string::npos) << m.output;
 }
 
+// A stream is one run of the MSCKF: the scenario's options would be ignored, so they are refused with their name.
+TEST(CliStream, McRefusesTheScenarioOptionsWithADataset) {
+  for (const std::string opt : {"--runs 3", "--algorithms cec_vio", "--jobs 2", "--seed-offset 4", "--robots 1"}) {
+    const auto r = run("mc --dataset " + fs::temp_directory_path().string() + " " + opt);
+    EXPECT_NE(r.status, 0) << opt;
+    EXPECT_NE(r.output.find(opt.substr(0, opt.find(' '))), std::string::npos) << opt << ": " << r.output;
+    EXPECT_NE(r.output.find("excludes"), std::string::npos) << opt << ": " << r.output;
+  }
+}
+
 TEST(CliStream, McWithoutScenarioOrDatasetSaysWhatToGive) {
   const auto r = run("mc");
   EXPECT_NE(r.status, 0);

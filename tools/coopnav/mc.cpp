@@ -378,8 +378,9 @@ void add_mc_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "mc", "Monte Carlo runs of every algorithm in-process (in-process Bus); VIO scenarios: one MSCKF per robot");
   auto* scenario = cmd->add_option("scenario", o->scenario, "scenario YAML (configs/scenarios/)")->check(CLI::ExistingFile);
-  cmd->add_option("--runs,-n", o->runs, "Monte Carlo runs per algorithm (required with a scenario)")->check(CLI::PositiveNumber);
-  cmd->add_option("--dataset", o->datasets,
+  auto* runs = cmd->add_option("--runs,-n", o->runs, "Monte Carlo runs per algorithm (required with a scenario)")
+                   ->check(CLI::PositiveNumber);
+  auto* dataset = cmd->add_option("--dataset", o->datasets,
                   "instead of a scenario: recorded OpenVINS streams, each DIR a stream or a folder of streams "
                   "(../shared/data/openvins_streams); coopnav's MSCKF on each, one after the other, beside OpenVINS")
       ->check(CLI::ExistingDirectory)
@@ -391,12 +392,17 @@ void add_mc_command(CLI::App& app) {
   cmd->add_option("--jobs,-j", o->jobs, "threads (default: hardware concurrency)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--seed-offset", o->seed_offset, "first Monte Carlo run index (noise streams)");
   cmd->add_flag("!--no-plots", o->plots, "do not run tools/plot/plot_mc.py");
+  // A recorded stream is one run of the MSCKF: the scenario's options would be silently ignored, so they are refused.
+  for (auto* opt : {runs, cmd->get_option("--algorithms"), cmd->get_option("--jobs"), cmd->get_option("--seed-offset")})
+    opt->excludes(dataset);
   cmd->add_option("--save-run", o->save_run,
                   "also write run R (0-based) of every algorithm as a run directory DIR/run_<S+R>/<alg>/agent_<id>/ "
                   "(state.csv, estimate.tum, truth.tum) and evaluate it like `coopnav eval`")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--robots", o->robots, "VIO scenarios: run only these robot ids (the map is then made by them)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->excludes(dataset);
+  cmd->get_option("--save-run")->excludes(dataset);
   cmd->callback([o] {
     if (!o->datasets.empty()) {
       run_openvins_streams_mc(o->datasets, o->out, o->plots);
