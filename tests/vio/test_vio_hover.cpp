@@ -26,6 +26,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <map>
+#include <random>
 
 #include "coopnav/eval/metrics.hpp"
 #include "coopnav/vio/camera_model.hpp"
@@ -242,6 +243,66 @@ TEST(VioHover, ZeroParallaxPointOnlyForStandstillTracks) {
   EXPECT_FALSE(zero_parallax_point(s, track_with_baseline(0.3), o).has_value());
   o.enabled = false;
   EXPECT_FALSE(zero_parallax_point(s, still, o).has_value());
+}
+
+// The zero-parallax test is against the pixel noise (issue 16): a standstill track of 13 views with 1 px of noise
+// near the image corner, where undistortion stretches the noise, passes it about as often as its 95 % confidence
+// says, although its bearings spread by more than 0.3 deg (the fixed angle of before, which dropped most of the
+// MH_05 hover's tracks); 20 cm of baseline at 6 m (~1.9 deg, ~15 px) fails it. (A few cm, ~0.5 deg, often
+// passes: such a track is also below the triangulation's condition gate, and the nullspace projection (18) takes
+// the nominal depth's error out to first order.)
+TEST(VioHover, ZeroParallaxTestIsAgainstThePixelNoise) {
+  std::vector<CameraCalib> cams{CameraCalib{}};
+  ImuState x;
+  x.q_I_G = rot_to_jpl(exp_so3(Eigen::Vector3d(0.1, -0.2, 0.3)));
+  State s(0.0, x, cams, {CameraOptions{}});
+  const auto& cal = s.cams[0];
+  // a point at 6 m seen by the first camera at normalized (0.6, 0.4): the image corner region
+  const Eigen::Matrix3d R_C_G0 = jpl_to_rot(cal.q_C_I) * x.R_I_G();
+  const Eigen::Vector3d p_G_C0 = -R_C_G0.transpose() * cal.p_C_I;
+  const Eigen::Vector3d p_f = p_G_C0 + R_C_G0.transpose() * (6.0 * Eigen::Vector3d(0.6, 0.4, 1.0));
+  std::mt19937 rng(7);
+  std::normal_distribution<double> px(0.0, 1.0);
+  auto noisy_track = [&](double baseline) {
+    s.clones.clear();
+    FeatureTrack tr;
+    for (int k = 0; k < 13; ++k) {
+      Clone c;
+      c.t_cam = 0.1 * k;
+      c.q_I_G = c.q_I_G_fej = x.q_I_G;
+      c.p_G_I = c.p_G_I_fej = Eigen::Vector3d(baseline * k / 12.0, 0.0, 0.0);
+      s.clones.push_back(c);
+      double depth = 0;
+      const Eigen::Vector2d z =
+          project(c.q_I_G, c.p_G_I, cal.q_C_I, cal.p_C_I, cal.model, cal.zeta, p_f, nullptr, &depth);
+      tr.obs.push_back(TrackObservation{c.t_cam, 0, z + Eigen::Vector2d(px(rng), px(rng))});
+    }
+    s.P = Eigen::MatrixXd::Identity(s.size(), s.size());
+    return tr;
+  };
+  auto max_angle_deg = [&](const FeatureTrack& tr) {
+    std::vector<Eigen::Vector3d> b;
+    for (std::size_t k = 0; k < tr.obs.size(); ++k) {
+      const Eigen::Vector2d uv = undistort(cal.model, cal.zeta, tr.obs[k].uv);
+      b.push_back((R_C_G0.transpose() * Eigen::Vector3d(uv(0), uv(1), 1.0)).normalized());
+    }
+    double a = 0;
+    for (const auto& d : b) a = std::max(a, std::acos(std::min(1.0, d.dot(b.front()))));
+    return a * 180.0 / M_PI;
+  };
+  const int trials = 400;
+  int still_in = 0, still_wide = 0, moving_in = 0;
+  for (int i = 0; i < trials; ++i) {
+    const FeatureTrack still = noisy_track(0.0);
+    still_in += zero_parallax_point(s, still, ZeroParallaxOptions{}).has_value() ? 1 : 0;
+    still_wide += max_angle_deg(still) > 0.3 ? 1 : 0;
+    moving_in += zero_parallax_point(s, noisy_track(0.20), ZeroParallaxOptions{}).has_value() ? 1 : 0;
+  }
+  std::printf("standstill: %d / %d pass (%d spread by more than 0.3 deg); 20 cm baseline: %d pass\n", still_in,
+              trials, still_wide, moving_in);
+  EXPECT_GT(still_in, 0.9 * trials);
+  EXPECT_GT(still_wide, 0.5 * trials);
+  EXPECT_LT(moving_in, 0.05 * trials);
 }
 
 // 3. Table I (full online calibration, FEJ, no ZUPT) with the zero-parallax updates (the default): consistent

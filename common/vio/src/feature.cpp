@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "coopnav/vio/camera_model.hpp"
+#include "coopnav/vio/updater_msckf.hpp"
+
 namespace coopnav::vio {
 
 void FeatureDatabase::add(const CameraFrame& frame) {
@@ -165,27 +168,42 @@ std::optional<Eigen::Vector3d> triangulate(const std::vector<RobotTrack>& tracks
 std::optional<Eigen::Vector3d> zero_parallax_point(const State& state, const FeatureTrack& track,
                                                    const ZeroParallaxOptions& options) {
   if (!options.enabled) return std::nullopt;
-  std::vector<CamPose> views;
+  struct View {
+    Eigen::Matrix3d R_C_G;
+    Eigen::Vector3d p_G_C;
+    const TrackObservation* obs;
+  };
+  std::vector<View> views;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ray_a = Eigen::Vector3d::Zero();
   for (const auto& o : track.obs) {
     const int k = state.find_clone(o.t_cam);
     if (k < 0) continue;
     const auto& cal = state.cams[o.cam];
-    CamPose v;
+    View v;
     v.R_C_G = jpl_to_rot(cal.q_C_I) * jpl_to_rot(state.clones[k].q_I_G);
     v.p_G_C = state.clones[k].p_G_I - v.R_C_G.transpose() * cal.p_C_I;
-    v.uv = undistort(cal.model, cal.zeta, o.uv);
+    v.obs = &o;
+    const Eigen::Vector2d uv = undistort(cal.model, cal.zeta, o.uv);
+    const Eigen::Vector3d ray = v.R_C_G.transpose() * Eigen::Vector3d(uv(0), uv(1), 1.0);
+    if (views.empty()) ray_a = ray;
+    sum += ray.normalized();
     views.push_back(v);
   }
-  if (views.size() < 2) return std::nullopt;
-  const CamPose& a = views.front();
-  const Eigen::Vector3d ray_a = a.R_C_G.transpose() * Eigen::Vector3d(a.uv(0), a.uv(1), 1.0);
-  const Eigen::Vector3d d_a = ray_a.normalized();
-  const double cos_max = std::cos(options.max_parallax_deg * M_PI / 180.0);
+  const int m = static_cast<int>(views.size());
+  if (m < 2) return std::nullopt;
+  // chi-square test of "one direction d in G explains every observation" in pixels (see ZeroParallaxOptions)
+  const Eigen::Vector3d d = sum.normalized();
+  double chi2 = 0.0;
   for (const auto& v : views) {
-    const Eigen::Vector3d d = (v.R_C_G.transpose() * Eigen::Vector3d(v.uv(0), v.uv(1), 1.0)).normalized();
-    if (d.dot(d_a) < cos_max) return std::nullopt;
+    const Eigen::Vector3d c = v.R_C_G * d;
+    if (c.z() <= 1e-6) return std::nullopt;
+    const auto& cal = state.cams[v.obs->cam];
+    chi2 += (v.obs->uv - distort(cal.model, cal.zeta, c.head<2>() / c.z())).squaredNorm();
   }
-  return Eigen::Vector3d(a.p_G_C + options.depth * ray_a);  // depth along the anchor camera's optical axis
+  chi2 /= options.pixel_sigma * options.pixel_sigma;
+  if (!(chi2 < chi2_threshold(2 * m - 2, options.confidence))) return std::nullopt;
+  return Eigen::Vector3d(views.front().p_G_C + options.depth * ray_a);  // depth along the anchor camera's optical axis
 }
 
 }  // namespace coopnav::vio

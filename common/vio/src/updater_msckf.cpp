@@ -120,7 +120,9 @@ bool msckf_track_rows(const State& state, const FeatureTrack& tr, const MsckfOpt
   ++stats.features_in;
   auto p_f = triangulate(state, tr, o.triangulation);
   if (!p_f) {
-    p_f = zero_parallax_point(state, tr, o.zero_parallax);
+    ZeroParallaxOptions zp = o.zero_parallax;
+    zp.pixel_sigma = o.pixel_sigma;  // the test is against the measurement noise of the update
+    p_f = zero_parallax_point(state, tr, zp);
     stats.zero_parallax += p_f ? 1 : 0;
   }
   if (!p_f) {

@@ -77,19 +77,25 @@ std::optional<Eigen::Vector3d> triangulate(const std::vector<RobotTrack>& tracks
 /// Tracks that fail triangulation because the platform stands still (issue 8, the MH_05 hover). Not in OpenVINS nor
 /// in the C-VIO paper. Such a track still says that the camera did not translate relative to the scene; dropping it
 /// makes the filter dead-reckon through a standstill, and after 8 s of it the first updates of the returning
-/// features are far outside the linear range of (17)-(19) (docs/VIO.md). If every bearing of the track (G frame,
-/// rotations of the current clone estimates) is within max_parallax_deg of the anchor's (first observation's), the
-/// feature is placed at `depth` along the anchor's ray and used like any other: the nullspace projection (18)
-/// removes its 3D error to first order, and with a parallax at the level of the pixel noise the depth only enters
-/// through the translation, which is ~0 (the MH_05 results do not change between 3 m and 15 m, docs/VIO.md).
+/// features are far outside the linear range of (17)-(19) (docs/VIO.md). A track is taken as zero-parallax if its
+/// observations are explained, within the pixel noise, by a single direction in G (a point at infinity seen from
+/// the clones' current rotation estimates): sum_j |z_j - w(R_C_Gj d)|^2 / pixel_sigma^2 below the chi-square
+/// quantile of 2m - 2 degrees of freedom (d: the mean of the G bearings, 2 parameters). It is then placed at `depth`
+/// along the anchor's (first observation's) ray and used like any other: the nullspace projection (18) removes its
+/// 3D error to first order, and with a parallax at the level of the pixel noise the depth only enters through the
+/// translation, which is ~0 (the MH_05 results do not change between 3 m and 15 m, docs/VIO.md).
+/// The test is in pixels, where the noise is: a fixed angle between bearings (0.3 deg before, issue 16) is below
+/// what 1 px of noise gives over a 13-view track after undistortion towards the image corners, so that most of a
+/// standstill's tracks fell between that angle and the triangulation's condition gate and were dropped.
 struct ZeroParallaxOptions {
   bool enabled = true;
-  double max_parallax_deg = 0.3;  ///< ~2.4 px at the EuRoC focal length, i.e. within the noise of a few 1 px pixels
-  double depth = 5.0;             ///< m, nominal depth of the linearization point along the anchor's ray
+  double pixel_sigma = 1.0;   ///< px, the measurement noise (the MSCKF sets its own, MsckfOptions::pixel_sigma)
+  double confidence = 0.95;   ///< of the chi-square test of the single-direction fit
+  double depth = 5.0;         ///< m, nominal depth of the linearization point along the anchor's ray
 };
 
-/// The linearization point of a zero-parallax track (see ZeroParallaxOptions), or nullopt if its parallax is larger,
-/// it has fewer than 2 observations with a clone, or the options are disabled.
+/// The linearization point of a zero-parallax track (see ZeroParallaxOptions), or nullopt if a single direction
+/// does not explain its observations, it has fewer than 2 observations with a clone, or the options are disabled.
 std::optional<Eigen::Vector3d> zero_parallax_point(const State& state, const FeatureTrack& track,
                                                    const ZeroParallaxOptions& options);
 
