@@ -9,6 +9,7 @@
 #include "../support/test_dir.hpp"
 #include "coopnav/io/results.hpp"
 #include "coopnav/vio_sim/recorded_stream.hpp"
+#include "coopnav/vio_sim/vio_simulator.hpp"
 
 namespace fs = std::filesystem;
 using namespace coopnav;
@@ -41,6 +42,30 @@ datasets::OpenVinsStream first_frames(const datasets::OpenVinsStream& s, std::si
   const double end = c.frames.back().t_cam + 0.2;
   while (!c.imu.empty() && c.imu.back().t > end) c.imu.pop_back();
   return c;
+}
+
+// The second row of issue 16: extrinsics and intrinsics estimated, from camera.yaml's true values with coopnav's
+// default prior; the time offset stays fixed (the evaluation pairs the state's time with the frame's).
+TEST(RecordedStream, OnlineCalibrationStartsAtTheTrueValuesWithTheDefaultPrior) {
+  REQUIRE_UDEL_S0(s);
+  const vio::State fixed = stream_initial_state(*s);
+  const vio::State calib = stream_initial_state(*s, true);
+  EXPECT_EQ(fixed.size(), vio::State::kImuSize);
+  ASSERT_EQ(calib.size(), vio::State::kImuSize + 6 + 8);
+  EXPECT_LT(calib.time_offset_index(0), 0);
+  EXPECT_EQ(calib.cams[0].q_C_I, s->calibration.cams[0].q_C_I);
+  EXPECT_EQ(calib.cams[0].zeta, s->calibration.cams[0].zeta);
+  EXPECT_EQ((calib.P.topLeftCorner<15, 15>() - fixed.P).norm(), 0.0);
+  const vio_sim::InitialSigmas g;
+  const int e = calib.extrinsics_index(0), z = calib.intrinsics_index(0);
+  EXPECT_DOUBLE_EQ(calib.P(e, e), g.ext_theta * g.ext_theta);
+  EXPECT_DOUBLE_EQ(calib.P(e + 3, e + 3), g.ext_pos * g.ext_pos);
+  EXPECT_DOUBLE_EQ(calib.P(z, z), g.focal * g.focal);
+  EXPECT_DOUBLE_EQ(calib.P(z + 2, z + 2), g.center * g.center);
+  EXPECT_DOUBLE_EQ(calib.P(z + 7, z + 7), g.dist * g.dist);
+  EXPECT_EQ(calib.P.topRightCorner(15, 14).norm(), 0.0);
+  const auto in = stream_run_input(*s, 1, true);
+  EXPECT_EQ(in.vio_robots.at(1).initial.size(), calib.size());
 }
 
 TEST(RecordedStream, RunInputCarriesEveryMeasurementOnceFromTheInitialState) {

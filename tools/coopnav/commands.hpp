@@ -27,6 +27,7 @@ struct McOptions {
   int save_run = -1;        ///< run index (0-based) whose result files are written as run directories
   std::vector<int> robots;  ///< VIO scenarios: keep only these robots (empty: all); the map is then made by these only
   std::vector<std::string> datasets;  ///< --dataset: recorded OpenVINS streams (or folders of them) instead of a scenario
+  bool online_calibration = false;    ///< --online-calibration (with --dataset): calibration estimated, not fixed
 };
 /// VIO scenarios (`type: vio`): `coopnav mc` and `coopnav run` dispatch here (vio.cpp).
 void run_vio_mc(const McOptions& options);
@@ -47,7 +48,8 @@ void run_vio_processes(const VioRunOptions& options);
 
 /// Recorded OpenVINS streams (stream.cpp): `coopnav run --dataset STREAM` and `coopnav mc --dataset DIR...`.
 void run_openvins_stream(const std::string& dataset, const std::string& out, bool plots);
-void run_openvins_streams_mc(const std::vector<std::string>& datasets, const std::string& out, bool plots);
+void run_openvins_streams_mc(const std::vector<std::string>& datasets, const std::string& out, bool plots,
+                             bool online_calibration = false);
 
 /// Exit status of the command that ran (commands set it; main returns it).
 int& exit_status();

@@ -379,7 +379,7 @@ void add_mc_command(CLI::App& app) {
       "mc", "Monte Carlo runs of every algorithm in-process (in-process Bus); VIO scenarios: one MSCKF per robot");
   auto* scenario = cmd->add_option("scenario", o->scenario, "scenario YAML (configs/scenarios/)")->check(CLI::ExistingFile);
   cmd->add_option("--runs,-n", o->runs, "Monte Carlo runs per algorithm (required with a scenario)")->check(CLI::PositiveNumber);
-  cmd->add_option("--dataset", o->datasets,
+  auto* dataset = cmd->add_option("--dataset", o->datasets,
                   "instead of a scenario: recorded OpenVINS streams, each DIR a stream or a folder of streams "
                   "(../shared/data/openvins_streams); coopnav's MSCKF on each, one after the other, beside OpenVINS")
       ->check(CLI::ExistingDirectory)
@@ -397,9 +397,13 @@ void add_mc_command(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--robots", o->robots, "VIO scenarios: run only these robot ids (the map is then made by them)")
       ->delimiter(',');
+  cmd->add_flag("--online-calibration", o->online_calibration,
+                "with --dataset: coopnav's online calibration of the extrinsics and intrinsics from camera.yaml's true "
+                "values with its default prior (time offset fixed), instead of all held fixed as OpenVINS ran")
+      ->needs(dataset);
   cmd->callback([o] {
     if (!o->datasets.empty()) {
-      run_openvins_streams_mc(o->datasets, o->out, o->plots);
+      run_openvins_streams_mc(o->datasets, o->out, o->plots, o->online_calibration);
       return;
     }
     if (o->scenario.empty()) throw std::invalid_argument("mc: give a scenario YAML (or --dataset DIR)");

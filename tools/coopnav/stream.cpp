@@ -118,7 +118,7 @@ struct StreamOutcome {
 };
 
 /// Runs one stream into `dir` and evaluates both estimate files.
-StreamOutcome run_one_stream(const datasets::OpenVinsStream& stream, const fs::path& dir) {
+StreamOutcome run_one_stream(const datasets::OpenVinsStream& stream, const fs::path& dir, bool online_calibration = false) {
   fs::remove_all(dir);
   const fs::path agent = io::agent_dir(dir, kRobot);
   fs::create_directories(agent);
@@ -157,7 +157,7 @@ StreamOutcome run_one_stream(const datasets::OpenVinsStream& stream, const fs::p
       truth.write_pose3(rec.t, rec.p_true, rec.q_true);
       state.write(r.pose.t, r.frame + 1, r.x, r.P);
       status.frame(static_cast<std::size_t>(r.frame) + 1);
-    });
+    }, online_calibration);
   }
   vio_sim::write_records_csv(agent / "vio.csv", records);
 
@@ -193,7 +193,9 @@ StreamOutcome run_one_stream(const datasets::OpenVinsStream& stream, const fs::p
                     "chi2_3(0.025), chi2_3(0.975) of one run; coopnav from agent_1/state.csv, openvins from "
                     "openvins_estimate.csv, both against groundtruth.csv"}};
   s["settings"] = {{"max_clones", 12}, {"fej", true}, {"chi2_multiplier", 1.0}, {"pixel_sigma", stream.calibration.pixel_sigma},
-                   {"calibration", "fixed (camera.yaml)"}, {"measurements", "raw distorted pixels u,v, coopnav radtan"},
+                   {"calibration", online_calibration ? "online (extrinsics, intrinsics; time offset fixed), from camera.yaml with "
+                                                       "coopnav's default prior"
+                                                     : "fixed (camera.yaml)"}, {"measurements", "raw distorted pixels u,v, coopnav radtan"},
                    {"zupt", false}};
   s["coopnav"] = metrics_json(out.coopnav);
   s["coopnav"]["ms_per_frame"] = out.ms_per_frame;
@@ -272,7 +274,8 @@ void run_openvins_stream(const std::string& dataset, const std::string& out_opti
   std::fflush(stdout);
 }
 
-void run_openvins_streams_mc(const std::vector<std::string>& datasets, const std::string& out_option, bool plots) {
+void run_openvins_streams_mc(const std::vector<std::string>& datasets, const std::string& out_option, bool plots,
+                             bool online_calibration) {
   const auto dirs = stream_dirs(datasets);
   const fs::path out = out_option.empty() ? fs::path("runs") / ("mc_openvins_streams_" + utc_stamp("%Y%m%d-%H%M%S"))
                                           : fs::path(out_option);
@@ -289,7 +292,7 @@ void run_openvins_streams_mc(const std::vector<std::string>& datasets, const std
   outcomes.reserve(dirs.size());
   for (const auto& d : dirs) {
     const auto stream = datasets::read_openvins_stream(d.string());
-    outcomes.emplace_back(stream.name, run_one_stream(stream, out / stream.name));
+    outcomes.emplace_back(stream.name, run_one_stream(stream, out / stream.name, online_calibration));
     if (plots) plot_and_list(out / stream.name, "plot_stream.py", outcomes.back().second.summary);
     summary["streams"][stream.name] = outcomes.back().second.summary;
   }

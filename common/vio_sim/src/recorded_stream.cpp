@@ -8,6 +8,7 @@
 #include "coopnav/eval_run/run_dir.hpp"
 #include "coopnav/protocol/msckf_node.hpp"
 #include "coopnav/protocol/team_runner.hpp"
+#include "coopnav/vio_sim/vio_simulator.hpp"
 
 namespace coopnav::vio_sim {
 
@@ -25,19 +26,39 @@ vio::VioOptions stream_vio_options(const OpenVinsStream& stream) {
   return o;
 }
 
-vio::State stream_initial_state(const OpenVinsStream& stream) {
-  // No calibration block: camera.yaml's calibration is held fixed, as OpenVINS ran.
-  const std::vector<vio::CameraOptions> fixed(stream.calibration.cams.size(), vio::CameraOptions{false, false, false});
-  vio::State s(stream.initial.t, stream.initial.imu, stream.calibration.cams, fixed);
+vio::State stream_initial_state(const OpenVinsStream& stream, bool online_calibration) {
+  // Fixed: no calibration block, camera.yaml's calibration is held fixed, as OpenVINS ran.
+  const std::vector<vio::CameraOptions> cam_options(
+      stream.calibration.cams.size(),
+      online_calibration ? vio::CameraOptions{false, true, true} : vio::CameraOptions{false, false, false});
+  vio::State s(stream.initial.t, stream.initial.imu, stream.calibration.cams, cam_options);
   s.imu_fej = s.imu;
   // The README's order [theta p v bg ba] is coopnav's IMU error state (vio/state.hpp), theta the same JPL dtheta.
   s.P.setZero();
   s.P.topLeftCorner<vio::State::kImuSize, vio::State::kImuSize>() = stream.initial_variance.asDiagonal();
+  if (online_calibration) {
+    const InitialSigmas g;  // coopnav's default calibration prior (as make_initial_state), at the true values
+    const auto var = [&](int i, int n, double sigma) {
+      for (int k = 0; k < n; ++k) s.P(i + k, i + k) = sigma * sigma;
+    };
+    for (int c = 0; c < s.num_cams(); ++c) {
+      if (s.time_offset_index(c) >= 0) var(s.time_offset_index(c), 1, g.t_offset);
+      if (s.extrinsics_index(c) >= 0) {
+        var(s.extrinsics_index(c), 3, g.ext_theta);
+        var(s.extrinsics_index(c) + 3, 3, g.ext_pos);
+      }
+      if (s.intrinsics_index(c) >= 0) {
+        var(s.intrinsics_index(c), 2, g.focal);
+        var(s.intrinsics_index(c) + 2, 2, g.center);
+        var(s.intrinsics_index(c) + 4, 4, g.dist);
+      }
+    }
+  }
   return s;
 }
 
-data::RunInput stream_run_input(const OpenVinsStream& stream, int id) {
-  const vio::State initial = stream_initial_state(stream);
+data::RunInput stream_run_input(const OpenVinsStream& stream, int id, bool online_calibration) {
+  const vio::State initial = stream_initial_state(stream, online_calibration);
   data::RunInput in;
   const auto e0 = protocol::imu_estimate(initial, 0);
   in.robots.push_back({id, nullptr, e0.x, e0.P});
@@ -72,9 +93,10 @@ PoseWithCovariance pose_of(const vio::State& s) {
 
 }  // namespace
 
-StreamRunResult run_stream(const OpenVinsStream& stream, const std::function<void(const StreamFrameRecord&)>& on_frame) {
+StreamRunResult run_stream(const OpenVinsStream& stream, const std::function<void(const StreamFrameRecord&)>& on_frame,
+                           bool online_calibration) {
   const int id = 1;
-  const data::RunInput in = stream_run_input(stream, id);
+  const data::RunInput in = stream_run_input(stream, id, online_calibration);
   StreamRunResult out;
   out.records.reserve(stream.frames.size());
   const auto t0 = std::chrono::steady_clock::now();

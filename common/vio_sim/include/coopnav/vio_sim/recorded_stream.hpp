@@ -32,13 +32,17 @@ namespace coopnav::vio_sim {
 /// The estimator settings of the stream's README (see the file comment) with its noise from camera.yaml.
 vio::VioOptions stream_vio_options(const datasets::OpenVinsStream& stream);
 /// The filter's start: initial_state.csv's state and covariance diagonal at its time; the camera.yaml calibration,
-/// fixed (no calibration block in the state).
-vio::State stream_initial_state(const datasets::OpenVinsStream& stream);
+/// fixed (no calibration block in the state). With online_calibration (issue 16's second row): coopnav's online
+/// calibration of the extrinsics and intrinsics, starting at camera.yaml's true values with coopnav's default prior
+/// (InitialSigmas{}: 2 mrad, 5 mm, 1 px focal and centre, 1e-3 distortion), no correlations with the IMU state. The
+/// time offset stays fixed at camera.yaml's 0: estimated, it would move the state's time off the frame (and truth)
+/// times that the evaluation pairs by.
+vio::State stream_initial_state(const datasets::OpenVinsStream& stream, bool online_calibration = false);
 /// How far past an image's time the IMU samples it carries reach (as vio_sim::kImuArrival for simulated robots).
 constexpr double kStreamImuArrival = 0.1;
 /// The stream as the input of one single-robot run (robot `id`, algorithm "msckf"): frame k = groundtruth row k,
 /// with the IMU samples up to t_cam + kStreamImuArrival not given to an earlier frame (the last: all that remain).
-data::RunInput stream_run_input(const datasets::OpenVinsStream& stream, int id = 1);
+data::RunInput stream_run_input(const datasets::OpenVinsStream& stream, int id = 1, bool online_calibration = false);
 
 /// A pose estimate with its covariance: what both estimate files hold.
 struct PoseWithCovariance {
@@ -67,7 +71,8 @@ struct StreamRunResult {
 /// coopnav's MSCKF on the stream, in process (the "msckf" node under the team runner, as `coopnav mc` runs it);
 /// `on_frame` after every processed image.
 StreamRunResult run_stream(const datasets::OpenVinsStream& stream,
-                           const std::function<void(const StreamFrameRecord&)>& on_frame = {});
+                           const std::function<void(const StreamFrameRecord&)>& on_frame = {},
+                           bool online_calibration = false);
 
 /// OpenVINS's estimates of openvins_estimate.csv as poses with covariance.
 std::vector<PoseWithCovariance> openvins_poses(const datasets::OpenVinsStream& stream);
