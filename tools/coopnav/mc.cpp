@@ -403,9 +403,13 @@ void add_mc_command(CLI::App& app) {
       ->delimiter(',')
       ->excludes(dataset);
   cmd->get_option("--save-run")->excludes(dataset);
+  cmd->add_flag("--online-calibration", o->online_calibration,
+                "with --dataset: coopnav's online calibration of the extrinsics and intrinsics from camera.yaml's true "
+                "values with its default prior (time offset fixed), instead of all held fixed as OpenVINS ran")
+      ->needs(dataset);
   cmd->callback([o] {
     if (!o->datasets.empty()) {
-      run_openvins_streams_mc(o->datasets, o->out, o->plots);
+      run_openvins_streams_mc(o->datasets, o->out, o->plots, o->online_calibration);
       return;
     }
     if (o->scenario.empty()) throw std::invalid_argument("mc: give a scenario YAML (or --dataset DIR)");
