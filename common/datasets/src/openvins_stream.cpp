@@ -94,6 +94,17 @@ public:
     return q.normalized();
   }
 
+  /// The IMU state of a row: q, p, v, bg, ba columns (groundtruth, initial state and estimate share them).
+  vio::ImuState imu_state() const {
+    vio::ImuState imu;
+    imu.q_I_G = quaternion();
+    imu.p_G_I = vec3("px", "py", "pz");
+    imu.v_G_I = vec3("vx", "vy", "vz");
+    imu.b_g = vec3("bgx", "bgy", "bgz");
+    imu.b_a = vec3("bax", "bay", "baz");
+    return imu;
+  }
+
   /// Column "t"; strictly increasing unless `allow_equal`.
   double time(bool allow_equal) {
     const double t = number("t");
@@ -336,11 +347,7 @@ std::vector<StreamState> read_stream_truth(const std::string& path) {
   while (r.next()) {
     StreamState s;
     s.t = r.time(false);
-    s.imu.q_I_G = r.quaternion();
-    s.imu.p_G_I = r.vec3("px", "py", "pz");
-    s.imu.v_G_I = r.vec3("vx", "vy", "vz");
-    s.imu.b_g = r.vec3("bgx", "bgy", "bgz");
-    s.imu.b_a = r.vec3("bax", "bay", "baz");
+    s.imu = r.imu_state();
     out.push_back(s);
   }
   if (out.empty()) r.fail("no ground truth in the file");
@@ -357,11 +364,7 @@ StreamState read_stream_initial(const std::string& path, Eigen::Matrix<double, 1
   if (!r.next()) r.fail("no initial state: expected one row after the header");
   StreamState s;
   s.t = r.number("t");
-  s.imu.q_I_G = r.quaternion();
-  s.imu.p_G_I = r.vec3("px", "py", "pz");
-  s.imu.v_G_I = r.vec3("vx", "vy", "vz");
-  s.imu.b_g = r.vec3("bgx", "bgy", "bgz");
-  s.imu.b_a = r.vec3("bax", "bay", "baz");
+  s.imu = r.imu_state();
   for (int k = 0; k < 15; ++k) {
     variance(k) = r.number(var[k]);
     if (variance(k) <= 0) r.fail("column '" + var[k] + "': a prior variance must be > 0, got " + fmt(variance(k)));
@@ -386,11 +389,7 @@ std::vector<StreamEstimate> read_stream_estimate(const std::string& path) {
   while (r.next()) {
     StreamEstimate e;
     e.t = r.time(false);
-    e.imu.q_I_G = r.quaternion();
-    e.imu.p_G_I = r.vec3("px", "py", "pz");
-    e.imu.v_G_I = r.vec3("vx", "vy", "vz");
-    e.imu.b_g = r.vec3("bgx", "bgy", "bgz");
-    e.imu.b_a = r.vec3("bax", "bay", "baz");
+    e.imu = r.imu_state();
     e.P_pos = sym("Pp");
     e.P_theta = sym("Pq");
     e.updated = r.integer("updated", 0, 1) == 1;
