@@ -3,6 +3,8 @@
 // README's OpenVINS figures from openvins_estimate.csv, state.csv round-trips, and a short run tracks the truth.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
 #include <filesystem>
 
 #include "../support/test_data.hpp"
@@ -128,6 +130,43 @@ TEST(RecordedStream, EvaluationReproducesTheReadmeFiguresOfOpenVins) {
   EXPECT_NEAR(ev.anees_pos, 1.24, 0.005);
   EXPECT_NEAR(ev.bounds.lower, 0.2158, 1e-3);  // chi2_3(0.025), one run
   EXPECT_NEAR(ev.bounds.upper, 9.348, 1e-3);
+}
+
+// The yaw / tilt split of the orientation error: an estimate rotated about G's z axis (gravity) from a tilted true
+// attitude has only yaw error; rotated about a horizontal G axis, only tilt. Rotations built with Eigen's AngleAxis.
+TEST(RecordedStream, OrientationErrorSplitsIntoYawAboutGravityAndTilt) {
+  const Eigen::Matrix3d R_G_I = (Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 0).normalized()))
+                                    .toRotationMatrix();  // IMU to G, tilted
+  datasets::StreamState truth;
+  truth.imu.q_I_G = vio::rot_to_jpl(R_G_I.transpose());
+  const auto estimate_rotated_in_G = [&](double t, const Eigen::Vector3d& axis_G, double angle_rad) {
+    PoseWithCovariance e;
+    e.t = t;
+    const Eigen::Matrix3d R_G_I_est = Eigen::AngleAxisd(angle_rad, axis_G).toRotationMatrix() * R_G_I;
+    e.q_I_G = vio::rot_to_jpl(R_G_I_est.transpose());
+    return e;
+  };
+  const double d = M_PI / 180.0;
+  std::vector<datasets::StreamState> truths;
+  for (double t : {0.0, 1.0, 2.0}) {
+    truth.t = t;
+    truths.push_back(truth);
+  }
+  const auto ev = evaluate_trajectory({estimate_rotated_in_G(0.0, Eigen::Vector3d::UnitZ(), 1.0 * d),
+                                       estimate_rotated_in_G(1.0, Eigen::Vector3d::UnitX(), 0.5 * d),
+                                       estimate_rotated_in_G(2.0, Eigen::Vector3d(0, 3, 4).normalized(), 2.0 * d)},
+                                      truths);
+  EXPECT_NEAR(std::abs(ev.frames[0].yaw_err_deg), 1.0, 1e-9);
+  EXPECT_NEAR(ev.frames[0].tilt_err_deg, 0.0, 1e-6);
+  EXPECT_NEAR(ev.frames[1].yaw_err_deg, 0.0, 1e-9);
+  EXPECT_GT(ev.frames[0].yaw_err_deg * ev.frames[2].yaw_err_deg, 0.0);  // both rotated positively about G-z
+  EXPECT_NEAR(ev.frames[1].tilt_err_deg, 0.5, 1e-9);
+  EXPECT_NEAR(std::abs(ev.frames[2].yaw_err_deg), 2.0 * 0.8, 1e-9);  // the axis' G-z component is 4/5
+  EXPECT_NEAR(ev.frames[2].tilt_err_deg, 2.0 * 0.6, 1e-9);
+  EXPECT_NEAR(ev.rmse_ori_deg * ev.rmse_ori_deg, ev.rmse_yaw_deg * ev.rmse_yaw_deg + ev.rmse_tilt_deg * ev.rmse_tilt_deg,
+              1e-12);
+  EXPECT_NEAR(ev.rmse_yaw_deg, std::sqrt((1.0 + 0.0 + 1.6 * 1.6) / 3.0), 1e-9);
 }
 
 TEST(RecordedStream, EvaluationNamesAnEstimateWithoutTruth) {

@@ -9,7 +9,7 @@
 // state.csv, read back, and the stream's openvins_estimate.csv.
 //
 // RUN/ (one stream):  agent_1/{estimate.tum, truth.tum, state.csv, vio.csv}, errors.csv (per frame, both estimators:
-// t, e_theta (rad, IMU frame), sigma_theta, e_p (m), sigma_p, NEES), summary.json, stream_errors.png
+// t, e_theta (rad, IMU frame), sigma_theta, e_p (m), sigma_p, NEES, yaw and tilt error in deg), summary.json, stream_errors.png
 // (tools/plot/plot_stream.py: both filters' errors with +-3 sigma and NEES against time).
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -50,6 +50,8 @@ nlohmann::json metrics_json(const TrajectoryEvaluation& e) {
   return {{"frames", e.frames.size()},
           {"ori_rmse_deg", e.rmse_ori_deg},
           {"pos_rmse_m", e.rmse_pos_m},
+          {"yaw_rmse_deg", e.rmse_yaw_deg},
+          {"tilt_rmse_deg", e.rmse_tilt_deg},
           {"anees_ori", e.anees_ori},
           {"anees_pos", e.anees_pos},
           {"anees_bounds", {e.bounds.lower, e.bounds.upper}},
@@ -86,7 +88,7 @@ void write_errors_csv(const fs::path& path, const TrajectoryEvaluation& coopnav,
       for (const char* a : {"x", "y", "z"}) header += std::string(",") + who + "_" + q + a;
     for (const char* q : {"ep", "sp"})
       for (const char* a : {"x", "y", "z"}) header += std::string(",") + who + "_" + q + a;
-    header += std::string(",") + who + "_nees_ori," + who + "_nees_pos";
+    header += std::string(",") + who + "_nees_ori," + who + "_nees_pos," + who + "_yaw_deg," + who + "_tilt_deg";
   }
   f.write_line(header);
   std::map<double, const vio_sim::FrameError*> ov;
@@ -96,7 +98,8 @@ void write_errors_csv(const fs::path& path, const TrajectoryEvaluation& coopnav,
     std::string s;
     for (const Eigen::Vector3d* v : {&e.e_theta, &e.sigma_theta, &e.e_p, &e.sigma_p})
       for (int i = 0; i < 3; ++i) s += "," + io::format17((*v)(i));
-    return s + "," + io::format17(e.nees_ori) + "," + io::format17(e.nees_pos);
+    return s + "," + io::format17(e.nees_ori) + "," + io::format17(e.nees_pos) + "," + io::format17(e.yaw_err_deg) + "," +
+           io::format17(e.tilt_err_deg);
   };
   for (const auto& e : coopnav.frames) {
     std::string line = io::format17(e.t) + cols(e);
@@ -189,7 +192,7 @@ StreamOutcome run_one_stream(const datasets::OpenVinsStream& stream, const fs::p
                    {"load_average_after", load_average()},
                    {"definitions",
                     "no alignment; e_theta = -Log(R_GtoI_true R_GtoI_est^T) (IMU frame), e_p = p_true - p_est; "
-                    "rmse = sqrt(mean over frames |e|^2); anees = mean NEES over frames (3 dof), bounds "
+                    "rmse = sqrt(mean over frames |e|^2); yaw = G-z component of R_I_G_true^T e_theta, tilt = the rest; anees = mean NEES over frames (3 dof), bounds "
                     "chi2_3(0.025), chi2_3(0.975) of one run; coopnav from agent_1/state.csv, openvins from "
                     "openvins_estimate.csv, both against groundtruth.csv"}};
   s["settings"] = {{"max_clones", 12}, {"fej", true}, {"chi2_multiplier", 1.0}, {"pixel_sigma", stream.calibration.pixel_sigma},
@@ -210,25 +213,25 @@ StreamOutcome run_one_stream(const datasets::OpenVinsStream& stream, const fs::p
 }
 
 void print_header() {
-  std::printf("%-26s %-9s %6s %9s %8s %9s %9s %17s %8s\n", "stream", "estimator", "frames", "ori deg", "pos m",
-              "ANEES ori", "ANEES pos", "95% bounds", "ms/frame");
+  std::printf("%-26s %-9s %6s %9s %8s %8s %8s %9s %9s %17s %8s\n", "stream", "estimator", "frames", "ori deg", "pos m",
+              "yaw deg", "tilt deg", "ANEES ori", "ANEES pos", "95% bounds", "ms/frame");
 }
 
-void print_row(const std::string& name, const char* who, std::size_t frames, double ori, double pos, double no,
-               double np, const eval::ChiSquareBounds& b, std::optional<double> ms) {
+void print_row(const std::string& name, const char* who, std::size_t frames, double ori, double pos, double yaw,
+               double tilt, double no, double np, const eval::ChiSquareBounds& b, std::optional<double> ms) {
   const auto flag = [&](double v) { return b.contains(v) ? " " : "!"; };
   char ms_text[32] = "-";
   if (ms) std::snprintf(ms_text, sizeof ms_text, "%.2f", *ms);
-  std::printf("%-26s %-9s %6zu %9.3f %8.3f %8.2f%s %8.2f%s [%6.3f, %6.3f] %8s\n", name.c_str(), who, frames, ori, pos, no,
-              flag(no), np, flag(np), b.lower, b.upper, ms_text);
+  std::printf("%-26s %-9s %6zu %9.3f %8.3f %8.3f %8.3f %8.2f%s %8.2f%s [%6.3f, %6.3f] %8s\n", name.c_str(), who, frames,
+              ori, pos, yaw, tilt, no, flag(no), np, flag(np), b.lower, b.upper, ms_text);
 }
 
 void print_outcome(const std::string& name, const StreamOutcome& o) {
   const auto& c = o.coopnav;
-  print_row(name, "coopnav", c.frames.size(), c.rmse_ori_deg, c.rmse_pos_m, c.anees_ori, c.anees_pos, c.bounds, o.ms_per_frame);
+  print_row(name, "coopnav", c.frames.size(), c.rmse_ori_deg, c.rmse_pos_m, c.rmse_yaw_deg, c.rmse_tilt_deg, c.anees_ori, c.anees_pos, c.bounds, o.ms_per_frame);
   if (o.openvins) {
     const auto& v = *o.openvins;
-    print_row(name, "OpenVINS", v.frames.size(), v.rmse_ori_deg, v.rmse_pos_m, v.anees_ori, v.anees_pos, v.bounds,
+    print_row(name, "OpenVINS", v.frames.size(), v.rmse_ori_deg, v.rmse_pos_m, v.rmse_yaw_deg, v.rmse_tilt_deg, v.anees_ori, v.anees_pos, v.bounds,
               o.openvins_ms_per_frame);
   }
 }
@@ -319,17 +322,19 @@ void run_openvins_streams_mc(const std::vector<std::string>& datasets, const std
     const double n = static_cast<double>(g.size());
     const std::string label = traj + " mean (" + std::to_string(g.size()) + ")";
     const auto mc = vio_sim::mean_evaluation(c);
-    print_row(label, "coopnav", c.front().frames.size(), mc.rmse_ori_deg, mc.rmse_pos_m, mc.anees_ori, mc.anees_pos,
-              mc.bounds, ms / n);
+    print_row(label, "coopnav", c.front().frames.size(), mc.rmse_ori_deg, mc.rmse_pos_m, mc.rmse_yaw_deg, mc.rmse_tilt_deg,
+              mc.anees_ori, mc.anees_pos, mc.bounds, ms / n);
     nlohmann::json j = {{"streams", g.size()},       {"ori_rmse_deg", mc.rmse_ori_deg}, {"pos_rmse_m", mc.rmse_pos_m},
+                        {"yaw_rmse_deg", mc.rmse_yaw_deg}, {"tilt_rmse_deg", mc.rmse_tilt_deg},
                         {"anees_ori", mc.anees_ori}, {"anees_pos", mc.anees_pos},       {"anees_bounds", {mc.bounds.lower, mc.bounds.upper}},
                         {"ms_per_frame", ms / n}};
     summary["means"][traj]["coopnav"] = j;
     if (have_ov) {
       const auto mv = vio_sim::mean_evaluation(v);
-      print_row(label, "OpenVINS", v.front().frames.size(), mv.rmse_ori_deg, mv.rmse_pos_m, mv.anees_ori, mv.anees_pos,
-                mv.bounds, have_ov_ms ? std::optional<double>(ov_ms / n) : std::nullopt);
+      print_row(label, "OpenVINS", v.front().frames.size(), mv.rmse_ori_deg, mv.rmse_pos_m, mv.rmse_yaw_deg,
+                mv.rmse_tilt_deg, mv.anees_ori, mv.anees_pos, mv.bounds, have_ov_ms ? std::optional<double>(ov_ms / n) : std::nullopt);
       summary["means"][traj]["openvins"] = {{"ori_rmse_deg", mv.rmse_ori_deg}, {"pos_rmse_m", mv.rmse_pos_m},
+                                            {"yaw_rmse_deg", mv.rmse_yaw_deg}, {"tilt_rmse_deg", mv.rmse_tilt_deg},
                                             {"anees_ori", mv.anees_ori},       {"anees_pos", mv.anees_pos},
                                             {"anees_bounds", {mv.bounds.lower, mv.bounds.upper}}};
       if (have_ov_ms) summary["means"][traj]["openvins"]["ms_per_frame"] = ov_ms / n;

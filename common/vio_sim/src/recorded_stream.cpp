@@ -1,6 +1,7 @@
 #include "coopnav/vio_sim/recorded_stream.hpp"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -148,7 +149,7 @@ TrajectoryEvaluation evaluate_trajectory(const std::vector<PoseWithCovariance>& 
   std::map<double, const datasets::StreamState*> by_time;
   for (const auto& g : truth) by_time[g.t] = &g;
   TrajectoryEvaluation ev;
-  double so = 0, sp = 0, no = 0, np = 0;
+  double so = 0, sp = 0, no = 0, np = 0, sy = 0;
   for (const auto& e : estimates) {
     // The truth row nearest in time (the files write the same stamps; state.csv at %.17g, the CSVs in decimals).
     auto it = by_time.lower_bound(e.t - time_tolerance);
@@ -163,12 +164,17 @@ TrajectoryEvaluation evaluate_trajectory(const std::vector<PoseWithCovariance>& 
     f.e_p = g.imu.p_G_I - e.p_G_I;
     f.ori_err_deg = f.e_theta.norm() * 180.0 / M_PI;
     f.pos_err_m = f.e_p.norm();
+    // e_theta is in the IMU frame; R_I_G^T turns it into G, where its z component is the rotation about gravity.
+    const double yaw = (vio::jpl_to_rot(g.imu.q_I_G).transpose() * f.e_theta).z();
+    f.yaw_err_deg = yaw * 180.0 / M_PI;
+    f.tilt_err_deg = std::sqrt(std::max(0.0, f.e_theta.squaredNorm() - yaw * yaw)) * 180.0 / M_PI;
     f.nees_ori = eval::nees(f.e_theta, e.P_theta);
     f.nees_pos = eval::nees(f.e_p, e.P_pos);
     f.sigma_theta = e.P_theta.diagonal().cwiseMax(0.0).cwiseSqrt();
     f.sigma_p = e.P_pos.diagonal().cwiseMax(0.0).cwiseSqrt();
     so += f.ori_err_deg * f.ori_err_deg;
     sp += f.pos_err_m * f.pos_err_m;
+    sy += f.yaw_err_deg * f.yaw_err_deg;
     no += f.nees_ori;
     np += f.nees_pos;
     ev.frames.push_back(f);
@@ -177,6 +183,8 @@ TrajectoryEvaluation evaluate_trajectory(const std::vector<PoseWithCovariance>& 
   const double n = static_cast<double>(ev.frames.size());
   ev.rmse_ori_deg = std::sqrt(so / n);
   ev.rmse_pos_m = std::sqrt(sp / n);
+  ev.rmse_yaw_deg = std::sqrt(sy / n);
+  ev.rmse_tilt_deg = std::sqrt(std::max(0.0, so - sy) / n);
   ev.anees_ori = no / n;
   ev.anees_pos = np / n;
   ev.bounds = eval::anees_bounds(3, 1);
@@ -190,11 +198,14 @@ EvaluationMean mean_evaluation(const std::vector<TrajectoryEvaluation>& runs) {
   for (const auto& r : runs) {
     m.rmse_ori_deg += r.rmse_ori_deg;
     m.rmse_pos_m += r.rmse_pos_m;
+    m.rmse_yaw_deg += r.rmse_yaw_deg;
+    m.rmse_tilt_deg += r.rmse_tilt_deg;
     m.anees_ori += r.anees_ori;
     m.anees_pos += r.anees_pos;
   }
   const double n = static_cast<double>(runs.size());
   m.rmse_ori_deg /= n, m.rmse_pos_m /= n, m.anees_ori /= n, m.anees_pos /= n;
+  m.rmse_yaw_deg /= n, m.rmse_tilt_deg /= n;
   m.bounds = eval::anees_bounds(3, m.runs);
   return m;
 }

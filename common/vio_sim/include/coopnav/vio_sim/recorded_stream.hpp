@@ -83,6 +83,9 @@ std::vector<PoseWithCovariance> read_state_csv_poses(const std::filesystem::path
 struct FrameError {
   double t = 0.0;
   double ori_err_deg = 0.0, pos_err_m = 0.0, nees_ori = 0.0, nees_pos = 0.0;
+  /// ori_err split about gravity: yaw = the G-z component of e_theta in G (signed; unobservable in VIO),
+  /// tilt = the norm of the rest.
+  double yaw_err_deg = 0.0, tilt_err_deg = 0.0;
   Eigen::Vector3d e_theta = Eigen::Vector3d::Zero(), e_p = Eigen::Vector3d::Zero();
   Eigen::Vector3d sigma_theta = Eigen::Vector3d::Zero(), sigma_p = Eigen::Vector3d::Zero();  ///< sqrt(diag P)
 };
@@ -90,6 +93,7 @@ struct FrameError {
 struct TrajectoryEvaluation {
   std::vector<FrameError> frames;  ///< estimates with a truth row at their time
   double rmse_ori_deg = 0.0, rmse_pos_m = 0.0;
+  double rmse_yaw_deg = 0.0, rmse_tilt_deg = 0.0;  ///< rmse_ori_deg^2 = rmse_yaw_deg^2 + rmse_tilt_deg^2
   double anees_ori = 0.0, anees_pos = 0.0;
   eval::ChiSquareBounds bounds;  ///< of one run's ANEES (M = 1)
 };
@@ -104,6 +108,7 @@ TrajectoryEvaluation evaluate_trajectory(const std::vector<PoseWithCovariance>& 
 struct EvaluationMean {
   int runs = 0;
   double rmse_ori_deg = 0.0, rmse_pos_m = 0.0, anees_ori = 0.0, anees_pos = 0.0;
+  double rmse_yaw_deg = 0.0, rmse_tilt_deg = 0.0;
   eval::ChiSquareBounds bounds;
 };
 EvaluationMean mean_evaluation(const std::vector<TrajectoryEvaluation>& runs);
