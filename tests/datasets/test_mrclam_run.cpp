@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <utility>
+#include <vector>
 #include <tuple>
 
 #include "coopnav/datasets/mrclam_config.hpp"
@@ -185,6 +187,94 @@ TEST(MrclamRun, TruthInterpolationIsAccurate) {
                 interpolate_pose(d->robots.at(init.id).groundtruth, d->time_origin() + w.time_of(k)));
     }
   }
+}
+
+// The observer-motion compensation against independent references: the arcs against a fine Euler integration of
+// the same held odometry, the moved reading against world-frame geometry (pose composed, landmark re-observed).
+TEST(MrclamRun, ObserverMotionIsTheIntegralOfTheHeldOdometry) {
+  const double origin = 100.0;
+  const std::vector<OdometryRecord> od = {{origin + 0.000, 0.20, 0.0}, {origin + 0.013, 0.25, 0.9},
+                                          {origin + 0.021, 0.10, -1.4}, {origin + 0.030, 0.0, 0.5}};
+  for (const auto& [t0, t1] : std::vector<std::pair<double, double>>{{0.004, 0.019}, {-0.01, 0.026}, {0.02, 0.05},
+                                                                      {0.013, 0.013}}) {
+    Eigen::Vector3d euler = Eigen::Vector3d::Zero();
+    const int n = 200000;
+    for (int i = 0; i < n; ++i) {
+      const double t = t0 + (t1 - t0) * (i + 0.5) / n;
+      double v = 0, w = 0;
+      for (const auto& r : od)
+        if (r.t - origin <= t) v = r.v, w = r.omega;
+      const double h = (t1 - t0) / n;
+      euler.x() += v * h * std::cos(euler.z() + 0.5 * w * h);
+      euler.y() += v * h * std::sin(euler.z() + 0.5 * w * h);
+      euler.z() += w * h;
+    }
+    const Eigen::Vector3d arc = held_odometry_motion(od, origin, t0, t1);
+    EXPECT_LT((arc - euler).norm(), 1e-6) << t0 << ".." << t1 << ": " << arc.transpose() << " vs " << euler.transpose();
+  }
+  // A landmark seen from pose A, moved to B = A (+) motion, equals the reading from B.
+  const Eigen::Vector3d A(1.0, -2.0, 0.7), motion(0.05, 0.01, 0.3);
+  const Eigen::Vector2d L(3.0, 1.5);
+  const auto reading = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector2d d = L - p.head<2>();
+    return Eigen::Vector2d(d.norm(), models::wrap_angle(std::atan2(d.y(), d.x()) - p.z()));
+  };
+  const Eigen::Vector3d B(A.x() + std::cos(A.z()) * motion.x() - std::sin(A.z()) * motion.y(),
+                          A.y() + std::sin(A.z()) * motion.x() + std::cos(A.z()) * motion.y(), A.z() + motion.z());
+  const Eigen::Vector2d moved = move_reading(reading(A), motion);
+  EXPECT_NEAR(moved(0), reading(B)(0), 1e-12);
+  EXPECT_NEAR(models::angle_diff(moved(1), reading(B)(1)), 0.0, 1e-12);
+}
+
+// On dataset 6, against the Vicon truth: moving each landmark reading to its step time with the observer's
+// odometry brings its bearing residual at the step time (what the filters use) close to the residual at the
+// reading's own time, where the uncompensated reading is off by the turn in between.
+TEST(MrclamRun, CompensatedReadingsFitTheTruthAtTheStepTime) {
+  COOPNAV_REQUIRE_MRCLAM6(d);
+  std::map<bool, double> rms_at_step;
+  double rms_at_own_time = 0;
+  for (bool compensate : {false, true}) {
+    auto o = window(60.0, 300.0, true);
+    o.compensate_observer_motion = compensate;
+    const auto in = mrclam_run_input(*d, o);
+    std::map<std::tuple<long, int, int>, const models::MeasurementSample*> by_key;
+    for (const auto& s : in.steps)
+      for (const auto& z : s.measurements) by_key[{z.step, z.observer, z.target}] = &z;
+    const auto w = mrclam_window(*d, o);
+    const double origin = d->time_origin();
+    double se_step = 0, se_own = 0;
+    long n = 0;
+    for (const auto& [id, r] : d->robots) {
+      for (const auto& m : r.measurements) {
+        const long k = mrclam_step_of(w, m.t - origin);
+        auto it = by_key.find({k, id, m.subject});
+        if (it == by_key.end() || !d->is_landmark(m.subject)) continue;
+        // Only readings while turning, where the time between reading and step matters.
+        const auto odo = std::upper_bound(r.odometry.begin(), r.odometry.end(), m.t,
+                                          [](double t, const OdometryRecord& q) { return t < q.t; });
+        if (odo == r.odometry.begin() || std::abs((odo - 1)->omega) < 0.3 || w.time_of(k) - (m.t - origin) < 0.005) continue;
+        const auto& L = d->landmarks.at(m.subject).position;
+        const auto bearing_from = [&](const Eigen::Vector3d& p) {
+          return std::atan2(L.y() - p.y(), L.x() - p.x()) - p.z();
+        };
+        const Eigen::Vector3d at_step = interpolate_pose(r.groundtruth, origin + w.time_of(k));
+        const Eigen::Vector3d at_own = interpolate_pose(r.groundtruth, m.t);
+        se_step += std::pow(models::angle_diff(it->second->z(1), bearing_from(at_step)), 2);
+        se_own += std::pow(models::angle_diff(m.bearing, bearing_from(at_own)), 2);
+        ++n;
+      }
+    }
+    ASSERT_GT(n, 100);
+    const double rms_step = std::sqrt(se_step / n) * 180 / M_PI, rms_own = std::sqrt(se_own / n) * 180 / M_PI;
+    std::printf("%s: %ld landmark readings while turning, >= 5 ms before their step: bearing residual RMS at the "
+                "step time %.3f deg, raw reading at its own time %.3f deg\n",
+                compensate ? "compensated" : "uncompensated", n, rms_step, rms_own);
+    rms_at_step[compensate] = rms_step;
+    rms_at_own_time = rms_own;
+  }
+  // The stamp-to-step delay costs at least 10 % of the residual uncompensated; compensation removes most of it.
+  EXPECT_GT(rms_at_step[false], 1.1 * rms_at_own_time);
+  EXPECT_LT(rms_at_step[true] - rms_at_own_time, 0.3 * (rms_at_step[false] - rms_at_own_time));
 }
 
 TEST(MrclamRun, BuildIsDeterministicAndSeparable) {

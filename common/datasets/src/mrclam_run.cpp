@@ -37,6 +37,40 @@ Eigen::Vector3d interpolate_pose(const std::vector<PoseRecord>& gt, double t) {
   return out;
 }
 
+Eigen::Vector3d held_odometry_motion(const std::vector<OdometryRecord>& od, double origin, double t0, double t1) {
+  // Compose constant-(v, omega) arcs: a unicycle at heading th moves by v/omega [sin(th + w dt) - sin th,
+  // cos th - cos(th + w dt)] (the limit v dt [cos th, sin th] for omega -> 0).
+  double x = 0.0, y = 0.0, th = 0.0;
+  auto hi = std::upper_bound(od.begin(), od.end(), t0, [&](double t, const OdometryRecord& r) { return t < r.t - origin; });
+  double v = hi == od.begin() ? 0.0 : (hi - 1)->v, w = hi == od.begin() ? 0.0 : (hi - 1)->omega;
+  double cur = t0;
+  while (cur < t1) {
+    const double next = hi == od.end() ? t1 : std::min(t1, hi->t - origin);
+    const double dt = next - cur;
+    if (std::abs(w * dt) < 1e-9) {
+      x += v * dt * std::cos(th + 0.5 * w * dt);
+      y += v * dt * std::sin(th + 0.5 * w * dt);
+    } else {
+      x += v / w * (std::sin(th + w * dt) - std::sin(th));
+      y += v / w * (std::cos(th) - std::cos(th + w * dt));
+    }
+    th += w * dt;
+    cur = next;
+    if (hi != od.end() && hi->t - origin <= cur) {
+      v = hi->v, w = hi->omega;
+      ++hi;
+    }
+  }
+  return {x, y, th};
+}
+
+Eigen::Vector2d move_reading(const Eigen::Vector2d& z, const Eigen::Vector3d& motion) {
+  const Eigen::Vector2d q = z(0) * Eigen::Vector2d(std::cos(z(1)), std::sin(z(1))) - motion.head<2>();
+  const double c = std::cos(motion(2)), s = std::sin(motion(2));
+  const Eigen::Vector2d q1(c * q.x() + s * q.y(), -s * q.x() + c * q.y());  // R(dtheta)^T q
+  return {q1.norm(), std::atan2(q1.y(), q1.x())};
+}
+
 namespace {
 
 std::vector<int> run_robots(const Dataset& d, const MrclamOptions& o) {
@@ -175,6 +209,11 @@ data::RunInput mrclam_run_input(const Dataset& d, const MrclamOptions& o, Mrclam
       z.observer = id;
       z.target = m.subject;
       z.z = Eigen::Vector2d(m.range, models::wrap_angle(m.bearing));
+      if (o.compensate_observer_motion) {
+        const Eigen::Vector3d motion = held_odometry_motion(r.odometry, origin, m.t - origin, w.time_of(k));
+        z.z = move_reading(z.z, motion);
+        st.max_compensated_turn = std::max(st.max_compensated_turn, std::abs(motion(2)));
+      }
       z.R = R;
       if (d.is_landmark(m.subject)) {
         if (!o.with_landmarks) {

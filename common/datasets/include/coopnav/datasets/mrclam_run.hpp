@@ -14,8 +14,15 @@
 //     Q(k) is evaluated at u(k) (sigma_v(v), sigma_omega(omega) of MrclamNoise).
 //   * Measurements: a measurement taken at time t is assigned to the step whose time is nearest at or after
 //     it, k = ceil((t - start) / dt) (a measurement exactly at t_k belongs to step k), and is processed
-//     with the states x(k): the robots move at most ~0.3 m/s * dt = 6 mm in between (dt = 0.02 s), well
-//     below the range noise. Measurements with k < 1 or k > K are outside the window.
+//     with the states x(k). Measurements with k < 1 or k > K are outside the window.
+//     In the delta = t_k - t < dt between, the observer turns by up to |omega| dt (1.1 deg at 1 rad/s against a
+//     bearing sigma of 0.6 deg), so by default (compensate_observer_motion) the reading is moved to t_k with
+//     the observer's own held odometry over [t, t_k]: with its motion (d, dtheta) in its body frame at t, the
+//     target at q = range [cos b, sin b] in that frame is at R(dtheta)^T (q - d) at t_k. This is the reading
+//     the observer would have taken at t_k if the target did not move: exact for a landmark up to the
+//     odometry's error over delta (sigma_omega sqrt(dt delta) = 0.1 deg), and for a robot target it leaves the
+//     target's own motion over delta, at most 0.3 m/s * dt = 6 mm. It uses only the observer's files, so the
+//     replay stays separable.
 //     Every measurement of the window lands in exactly one step; within a step they are in canonical order
 //     (models::canonical_less: observer, kind, target). If one observer sees the same target twice within one
 //     step (rare at 2.6-6.3 Hz and dt = 0.02 s) only the earlier reading is kept (counted as a duplicate), so
@@ -83,6 +90,8 @@ struct MrclamOptions {
   Eigen::Vector3d initial_sigma{0.02, 0.02, 0.0174532925199432958};
   estimation::GateOptions gate{true, 0.997};
   estimation::CiOptions ci;  ///< its gate is set to `gate`
+  /// Move each reading from its stamp to its step's time with the observer's own odometry (file comment).
+  bool compensate_observer_motion = true;
 };
 
 /// What the replay did with the data.
@@ -99,6 +108,7 @@ struct MrclamReplayStats {
   long unknown_target = 0;         ///< barcodes of subjects neither a landmark nor a robot of the run
   long duplicates = 0;             ///< same observer and target twice in one step: later ones dropped
   long ignored_barcodes = 0;       ///< from the reader: barcodes not in Barcodes.dat (all robots of the run)
+  double max_compensated_turn = 0.0;  ///< rad, largest |dtheta| of the observer-motion compensation
   std::map<int, double> max_truth_gap;  ///< robot -> longest ground-truth gap inside the window (s)
 };
 
@@ -119,6 +129,15 @@ MrclamWindow mrclam_window(const Dataset& dataset, const MrclamOptions& options)
 /// Ground truth linearly interpolated at `t` (Unix s): heading along the shorter arc, wrapped to (-pi, pi].
 /// Outside the samples the first / last pose holds. `groundtruth` must be non-empty and in time order.
 Eigen::Vector3d interpolate_pose(const std::vector<PoseRecord>& groundtruth, double t);
+
+/// The motion of a robot from t0 to t1 (s from `origin`'s time base: record time - origin, t0 <= t1) under its
+/// zero-order-held odometry, integrated exactly arc by arc (constant v, omega between samples), in its body frame
+/// at t0: [dx, dy, dtheta]. Before the first sample (v, omega) = 0.
+Eigen::Vector3d held_odometry_motion(const std::vector<OdometryRecord>& odometry, double origin, double t0, double t1);
+
+/// A range-bearing reading taken at a pose moved to the pose reached after `motion` ([dx, dy, dtheta] in the body
+/// frame of the first): the target's [range, bearing] from the second pose, the target held still.
+Eigen::Vector2d move_reading(const Eigen::Vector2d& range_bearing, const Eigen::Vector3d& motion);
 
 /// Step to which a reading at `t` (s from the origin) belongs: ceil((t - start)/dt) with a 1e-9 step tolerance
 /// (a reading at t_k to within round-off belongs to step k).
