@@ -1,0 +1,10 @@
+# coopnav_graph: the models of Indelman, Gurfil, Rivlin, Rotstein, "Graph-Based Distributed Cooperative Navigation
+# for a General Multi-Robot Measurement Model" (IJRR 2012): the inertial navigation error state (53)-(57) with a
+# strapdown INS in NED, and the three-view multi-robot measurement of Appendix C (79)-(89). Depends on models only.
+add_library(coopnav_graph
+  src/inertial.cpp
+  src/three_view.cpp)
+target_include_directories(coopnav_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(coopnav_graph PUBLIC coopnav_models Eigen3::Eigen)
+target_compile_options(coopnav_graph PRIVATE ${COOPNAV_WARNINGS})
+set_target_properties(coopnav_graph PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,4 @@
+coopnav_add_gtest(NAME test_graph
+  SOURCES test_inertial.cpp test_three_view.cpp
+  LIBS coopnav_graph coopnav_models coopnav_stats
+  LABELS graph)
