@@ -48,6 +48,7 @@ TEST(MrclamConfig, TheCommittedConfigLoads) {
 TEST(MrclamConfig, ValuesAndUnits) {
   const auto c = parse_mrclam_config(kNoise +
                                          "replay:\n  dt: 0.05\n  start: 60\n  duration: 30\n  with_landmarks: false\n"
+                                         "  odometry_delay_s: 0.2\n  compensate_observer_motion: false\n"
                                          "  robots: [3, 1]\n  initial_sigma: {x: 0.1, y: 0.2, heading_deg: 5}\n"
                                          "  gate: {enabled: false, probability: 0.99}\n  ci: {weight: 0.4, criterion: determinant, relative_update: joint_bound}\n",
                                      "t.yaml");
@@ -59,6 +60,8 @@ TEST(MrclamConfig, ValuesAndUnits) {
   EXPECT_DOUBLE_EQ(*o.start, 60.0);
   EXPECT_DOUBLE_EQ(*o.duration, 30.0);
   EXPECT_FALSE(o.with_landmarks);
+  EXPECT_DOUBLE_EQ(o.odometry_delay, 0.2);
+  EXPECT_FALSE(o.compensate_observer_motion);
   EXPECT_EQ(o.robots, (std::vector<int>{3, 1}));
   EXPECT_DOUBLE_EQ(o.initial_sigma.z(), 5 * M_PI / 180);
   EXPECT_FALSE(o.gate.enabled);
@@ -86,6 +89,10 @@ TEST(MrclamConfig, ErrorsNameFileLineKeyAndProblem) {
        "t.yaml:3: noise.odometry.v_abs: must be > 0"},
       {kNoise + "replay:\n  dt: -0.02\n", "t.yaml:10: replay.dt: expected a finite number in (0, 10], got '-0.02'"},
       {kNoise + "replay:\n  dt: .nan\n", "t.yaml:10: replay.dt: expected a finite number"},
+      {kNoise + "replay:\n  odometry_delay_s: -0.1\n",
+       "t.yaml:10: replay.odometry_delay_s: expected a finite number in [0, 5], got '-0.1'"},
+      {kNoise + "replay:\n  compensate_observer_motion: 2\n",
+       "t.yaml:10: replay.compensate_observer_motion: expected true or false, got '2'"},
       {kNoise + "replay:\n  with_landmarks: maybe\n", "t.yaml:10: replay.with_landmarks: expected true or false, got 'maybe'"},
       {kNoise + "replay:\n  robots: [1, 2.5]\n", "t.yaml:10: replay.robots[1]: expected an integer robot id, got '2.5'"},
       {kNoise + "replay:\n  gate: {enabled: true, probability: 1}\n",

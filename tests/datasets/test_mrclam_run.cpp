@@ -16,6 +16,7 @@
 #include "coopnav/eval/metrics.hpp"
 #include "coopnav/protocol/team_runner.hpp"
 #include "coopnav/models/angles.hpp"
+#include "coopnav/models/random.hpp"
 #include "mrclam_test_data.hpp"
 
 using namespace coopnav;
@@ -120,34 +121,39 @@ TEST(MrclamRun, EveryMeasurementLandsInExactlyOneStepInCanonicalOrder) {
   }
 }
 
+// With an odometry delay, each record acts `delay` s after its stamp: the same integral over the shifted records.
 TEST(MrclamRun, OdometryIsTheIntegralOfTheHeldReadings) {
   COOPNAV_REQUIRE_MRCLAM6(d);
-  const auto o = window(100.0, 50.0, true);
-  const auto in = mrclam_run_input(*d, o);
-  const double origin = d->time_origin();
-  for (const auto& [id, r] : d->robots) {
-    // Direct integral of the zero-order hold over [100, 150] s.
-    double a = 100.0, b = 150.0, integral_v = 0.0, integral_w = 0.0;
-    for (std::size_t j = 0; j < r.odometry.size(); ++j) {
-      const double t0 = r.odometry[j].t - origin;
-      const double t1 = j + 1 < r.odometry.size() ? r.odometry[j + 1].t - origin : 1e18;
-      const double lo = std::max(a, t0), hi = std::min(b, t1);
-      if (hi > lo) {
-        integral_v += r.odometry[j].v * (hi - lo);
-        integral_w += r.odometry[j].omega * (hi - lo);
+  for (double delay : {0.0, 0.23}) {
+    SCOPED_TRACE("odometry delay " + std::to_string(delay));
+    auto o = window(100.0, 50.0, true);
+    o.odometry_delay = delay;
+    const auto in = mrclam_run_input(*d, o);
+    const double origin = d->time_origin();
+    for (const auto& [id, r] : d->robots) {
+      // Direct integral of the zero-order hold over [100, 150] s.
+      double a = 100.0, b = 150.0, integral_v = 0.0, integral_w = 0.0;
+      for (std::size_t j = 0; j < r.odometry.size(); ++j) {
+        const double t0 = r.odometry[j].t - origin + delay;
+        const double t1 = j + 1 < r.odometry.size() ? r.odometry[j + 1].t - origin + delay : 1e18;
+        const double lo = std::max(a, t0), hi = std::min(b, t1);
+        if (hi > lo) {
+          integral_v += r.odometry[j].v * (hi - lo);
+          integral_w += r.odometry[j].omega * (hi - lo);
+        }
       }
-    }
-    double sum_v = 0.0, sum_w = 0.0;
-    for (const auto& s : in.steps) {
-      for (const auto& u : s.odometry) {
-        if (u.robot != id) continue;
-        sum_v += u.u(0) * o.dt;
-        sum_w += u.u(1) * o.dt;
-        EXPECT_GT(u.Q.determinant(), 0.0);
+      double sum_v = 0.0, sum_w = 0.0;
+      for (const auto& s : in.steps) {
+        for (const auto& u : s.odometry) {
+          if (u.robot != id) continue;
+          sum_v += u.u(0) * o.dt;
+          sum_w += u.u(1) * o.dt;
+          EXPECT_GT(u.Q.determinant(), 0.0);
+        }
       }
+      EXPECT_NEAR(sum_v, integral_v, 1e-8) << "robot " << id;  // stamps ~1e9 s: round-off of the shifted origin
+      EXPECT_NEAR(sum_w, integral_w, 1e-8) << "robot " << id;
     }
-    EXPECT_NEAR(sum_v, integral_v, 1e-9) << "robot " << id;
-    EXPECT_NEAR(sum_w, integral_w, 1e-9) << "robot " << id;
   }
 }
 
@@ -275,6 +281,49 @@ TEST(MrclamRun, CompensatedReadingsFitTheTruthAtTheStepTime) {
   // The stamp-to-step delay costs at least 10 % of the residual uncompensated; compensation removes most of it.
   EXPECT_GT(rms_at_step[false], 1.1 * rms_at_own_time);
   EXPECT_LT(rms_at_step[true] - rms_at_own_time, 0.3 * (rms_at_step[false] - rms_at_own_time));
+}
+
+// The odometry delay estimate: on a synthetic robot whose truth is its own odometry delayed by a known 0.17 s
+// (integrated here by small Euler steps), it is recovered; on dataset 6, the two halves agree.
+TEST(MrclamRun, OdometryDelayIsRecoveredAndHoldsAcrossHalvesOfDataset6) {
+  Dataset syn;
+  RobotData robot;
+  const double origin = 1000.0, true_delay = 0.17;
+  coopnav::models::Rng rng(4);
+  double v = 0.2, w = 0.0;
+  for (int k = 0; k < 67 * 120; ++k) {  // 120 s of piecewise-constant commands at 67 Hz, changed every ~0.5 s
+    if (k % 33 == 0) v = 0.1 + 0.2 * rng.uniform(), w = -0.8 + 1.6 * rng.uniform();
+    robot.odometry.push_back({origin + k / 67.0, v, w});
+  }
+  double x = 0, y = 0, th = 0;
+  const double h = 1e-3;
+  std::size_t j = 0;
+  for (int k = 0; k <= 120000; ++k) {
+    const double t = k * h;
+    if (k % 10 == 0) robot.groundtruth.push_back({origin + t, x, y, th});
+    while (j + 1 < robot.odometry.size() && robot.odometry[j + 1].t - origin + true_delay <= t) ++j;
+    const bool acting = robot.odometry[0].t - origin + true_delay <= t;
+    const double vv = acting ? robot.odometry[j].v : 0.0, ww = acting ? robot.odometry[j].omega : 0.0;
+    x += vv * h * std::cos(th), y += vv * h * std::sin(th), th = coopnav::models::wrap_angle(th + ww * h);
+  }
+  syn.robots[1] = robot;
+  const auto e = estimate_odometry_delay(syn, 5.0, 115.0);
+  EXPECT_NEAR(e.delay, true_delay, 0.011);
+
+  COOPNAV_REQUIRE_MRCLAM6(d);
+  const auto run = mrclam_window(*d, MrclamOptions{});
+  const double mid = 0.5 * (run.start + run.time_of(run.steps));
+  const auto first = estimate_odometry_delay(*d, run.start, mid);
+  const auto second = estimate_odometry_delay(*d, mid, run.time_of(run.steps));
+  std::printf("odometry delay: %.2f s on the first half (omega RMS %.2f deg/s, %.2f at 0 s), %.2f s on the second\n",
+              first.delay, first.rms[static_cast<std::size_t>(std::lround(first.delay / 0.01))].second * 180 / M_PI,
+              first.rms.front().second * 180 / M_PI, second.delay);
+  EXPECT_GT(first.delay, 0.1);
+  EXPECT_LT(first.delay, 0.35);
+  EXPECT_NEAR(first.delay, second.delay, 0.05);
+  // On held-out data the first half's delay explains a real part of the commanded-rate error.
+  const double rms_second_at_first = second.rms[static_cast<std::size_t>(std::lround(first.delay / 0.01))].second;
+  EXPECT_LT(rms_second_at_first, 0.8 * second.rms.front().second);
 }
 
 TEST(MrclamRun, BuildIsDeterministicAndSeparable) {

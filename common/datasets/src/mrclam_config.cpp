@@ -118,13 +118,14 @@ MrclamConfig parse_mrclam_config(const std::string& text, const std::string& fil
   if (top.has("replay")) {
     const Node r = top.at("replay");
     r.allow_only({"dt", "start", "duration", "with_landmarks", "robot_to_robot", "robots", "initial_sigma", "gate", "ci",
-                  "compensate_observer_motion"});
+                  "compensate_observer_motion", "odometry_delay_s"});
     if (r.has("dt")) o.dt = r.at("dt").number(0.0, 10.0, true);
     if (r.has("start")) o.start = r.at("start").number(0.0, kBig);
     if (r.has("duration")) o.duration = r.at("duration").number(0.0, kBig, true);
     if (r.has("with_landmarks")) o.with_landmarks = r.at("with_landmarks").boolean();
     if (r.has("robot_to_robot")) o.robot_to_robot = r.at("robot_to_robot").boolean();
     if (r.has("compensate_observer_motion")) o.compensate_observer_motion = r.at("compensate_observer_motion").boolean();
+    if (r.has("odometry_delay_s")) o.odometry_delay = r.at("odometry_delay_s").number(0.0, 5.0);
     if (r.has("robots")) {
       const Node list = r.at("robots");
       if (!list.raw().IsSequence()) list.fail("expected a list of robot ids");

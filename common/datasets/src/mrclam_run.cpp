@@ -166,18 +166,20 @@ data::RunInput mrclam_run_input(const Dataset& d, const MrclamOptions& o, Mrclam
     init.P0 = o.initial_sigma.cwiseAbs2().asDiagonal();
     in.robots.push_back(init);
 
-    // Odometry: time average of the zero-order-held (v, omega) over [t_k, t_{k+1}].
+    // Odometry: time average of the zero-order-held (v, omega) over [t_k, t_{k+1}], each command acting
+    // odometry_delay s after its stamp (the robots follow their commands with a lag).
     const auto& od = r.odometry;
+    const double od_origin = origin - o.odometry_delay;  // od[j].t - od_origin: when command j acts
     std::size_t j = 0;  // number of samples with time <= current time
     double cur = w.time_of(0);
-    while (j < od.size() && od[j].t - origin <= cur) ++j;
+    while (j < od.size() && od[j].t - od_origin <= cur) ++j;
     Eigen::Vector2d held = j == 0 ? Eigen::Vector2d::Zero() : Eigen::Vector2d(od[j - 1].v, od[j - 1].omega);
     for (long k = 0; k < K; ++k) {
       const double a = w.time_of(k), b = w.time_of(k + 1);
       Eigen::Vector2d integral = Eigen::Vector2d::Zero();
       cur = a;
-      while (j < od.size() && od[j].t - origin < b) {
-        const double tj = od[j].t - origin;
+      while (j < od.size() && od[j].t - od_origin < b) {
+        const double tj = od[j].t - od_origin;
         integral += held * (tj - cur);
         cur = tj;
         held = {od[j].v, od[j].omega};
@@ -210,7 +212,8 @@ data::RunInput mrclam_run_input(const Dataset& d, const MrclamOptions& o, Mrclam
       z.target = m.subject;
       z.z = Eigen::Vector2d(m.range, models::wrap_angle(m.bearing));
       if (o.compensate_observer_motion) {
-        const Eigen::Vector3d motion = held_odometry_motion(r.odometry, origin, m.t - origin, w.time_of(k));
+        const Eigen::Vector3d motion =
+            held_odometry_motion(r.odometry, origin - o.odometry_delay, m.t - origin, w.time_of(k));
         z.z = move_reading(z.z, motion);
         st.max_compensated_turn = std::max(st.max_compensated_turn, std::abs(motion(2)));
       }
@@ -268,6 +271,55 @@ data::RunInput mrclam_run_input(const Dataset& d, const MrclamOptions& o, Mrclam
   in.team.ci.gate = o.gate;
   if (stats_out) *stats_out = st;
   return in;
+}
+
+}  // namespace coopnav::datasets
+
+namespace coopnav::datasets {
+
+OdometryDelayEstimate estimate_odometry_delay(const Dataset& d, double start, double end, double W, double max_delay,
+                                              double step) {
+  if (!(end > start + W) || !(W > 0.0) || !(step > 0.0) || !(max_delay >= 0.0) || !std::isfinite(start) ||
+      !std::isfinite(end)) {
+    throw std::invalid_argument("estimate_odometry_delay: need finite start < end - window, window > 0, step > 0");
+  }
+  const double origin = d.time_origin();
+  // Truth heading change over each window (the windows are the same for every candidate delay).
+  struct Window {
+    const RobotData* robot;
+    double t, truth_rate;
+  };
+  std::vector<Window> windows;
+  for (const auto& [id, r] : d.robots) {
+    const auto& gt = r.groundtruth;
+    const auto gap_free = [&](double a, double b) {
+      auto lo = std::upper_bound(gt.begin(), gt.end(), origin + a, [](double t, const PoseRecord& p) { return t < p.t; });
+      if (lo == gt.begin() || lo == gt.end()) return false;
+      for (auto it = lo - 1; it + 1 != gt.end() && it->t < origin + b; ++it)
+        if ((it + 1)->t - it->t > 0.1) return false;
+      return true;
+    };
+    for (double t = start; t + W <= end; t += W) {
+      if (!gap_free(t, t + W)) continue;
+      const double h0 = interpolate_pose(gt, origin + t).z(), h1 = interpolate_pose(gt, origin + t + W).z();
+      windows.push_back({&r, t, models::angle_diff(h1, h0) / W});
+    }
+  }
+  OdometryDelayEstimate est;
+  est.windows = static_cast<long>(windows.size());
+  if (windows.empty()) throw std::invalid_argument("estimate_odometry_delay: no window with ground truth");
+  double best = std::numeric_limits<double>::infinity();
+  for (double delay = 0.0; delay <= max_delay + 1e-12; delay += step) {
+    double se = 0.0;
+    for (const auto& w : windows) {
+      const double commanded = held_odometry_motion(w.robot->odometry, origin - delay, w.t, w.t + W).z() / W;
+      se += (commanded - w.truth_rate) * (commanded - w.truth_rate);
+    }
+    const double rms = std::sqrt(se / static_cast<double>(windows.size()));
+    est.rms.emplace_back(delay, rms);
+    if (rms < best) best = rms, est.delay = delay;
+  }
+  return est;
 }
 
 }  // namespace coopnav::datasets

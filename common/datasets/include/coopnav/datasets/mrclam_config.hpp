@@ -18,6 +18,7 @@
 //     with_landmarks: true
 //     robot_to_robot: true
 //     compensate_observer_motion: true  # move each reading to its step time with the observer's odometry
+//     odometry_delay_s: 0.21          # s from an odometry stamp to the motion it commands (estimate_odometry_delay)
 //     robots: [1, 2, 3, 4, 5]
 //     initial_sigma: {x: 0.02, y: 0.02, heading_deg: 1.0}
 //     gate: {enabled: true, probability: 0.997}

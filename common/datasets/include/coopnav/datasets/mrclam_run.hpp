@@ -92,6 +92,8 @@ struct MrclamOptions {
   estimation::CiOptions ci;  ///< its gate is set to `gate`
   /// Move each reading from its stamp to its step's time with the observer's own odometry (file comment).
   bool compensate_observer_motion = true;
+  /// s between an odometry record's stamp and the motion it commands (MRCLAM's odometry is the commanded v, omega).
+  double odometry_delay = 0.0;
 };
 
 /// What the replay did with the data.
@@ -142,5 +144,21 @@ Eigen::Vector2d move_reading(const Eigen::Vector2d& range_bearing, const Eigen::
 /// Step to which a reading at `t` (s from the origin) belongs: ceil((t - start)/dt) with a 1e-9 step tolerance
 /// (a reading at t_k to within round-off belongs to step k).
 long mrclam_step_of(const MrclamWindow& window, double t);
+
+}  // namespace coopnav::datasets
+
+namespace coopnav::datasets {
+
+/// The lag between MRCLAM's odometry (commanded v, omega) and the motion it causes, from the ground truth: the
+/// delay d in [0, max_delay] (grid step `step`) that minimizes, over windows of `window_s` in [start, end] (s from
+/// the time origin) of every robot, the RMS of (heading change of the truth - integral of the held commanded
+/// omega over the window shifted by d) / window_s. Windows across a ground-truth gap longer than 0.1 s are skipped.
+struct OdometryDelayEstimate {
+  double delay = 0.0;                          ///< s
+  std::vector<std::pair<double, double>> rms;  ///< (delay, RMS omega error in rad/s) on the grid
+  long windows = 0;
+};
+OdometryDelayEstimate estimate_odometry_delay(const Dataset& dataset, double start, double end, double window_s = 0.5,
+                                              double max_delay = 0.5, double step = 0.01);
 
 }  // namespace coopnav::datasets
