@@ -3,7 +3,8 @@
 # strapdown INS in NED, and the three-view multi-robot measurement of Appendix C (79)-(89). Depends on models only.
 add_library(coopnav_graph
   src/inertial.cpp
-  src/three_view.cpp)
+  src/three_view.cpp
+  src/error_ledger.cpp)
 target_include_directories(coopnav_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coopnav_graph PUBLIC coopnav_models Eigen3::Eigen)
 target_compile_options(coopnav_graph PRIVATE ${COOPNAV_WARNINGS})
