@@ -3,6 +3,12 @@
 // (schema: coopnav/datasets/mrclam_config.hpp), recording the values and how they were found.
 //
 //   coopnav-mrclam-noise --data ../shared/data/mrclam/MRCLAM_Dataset6 --out configs/mrclam/dataset6.yaml
+//
+// --validate (or --train / --test): validation on unseen data (noise_fit.hpp). The data are split in time (default:
+// the replay's default window, first half / second half); every noise model of --models is estimated and fitted on
+// the training part only, then every algorithm runs on the training part and on the held-out part, with landmarks
+// and robots only, and the tables are printed (and written to --report). The config is written only if --out is
+// given explicitly.
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -13,10 +19,13 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <vector>
 
 #include "coopnav/datasets/mrclam.hpp"
 #include "coopnav/datasets/mrclam_config.hpp"
 #include "coopnav/datasets/mrclam_noise.hpp"
+#include "coopnav/datasets/mrclam_validation.hpp"
+#include "coopnav/datasets/noise_fit.hpp"
 
 using namespace coopnav::datasets;
 
@@ -40,6 +49,110 @@ std::string stats_yaml(const RobustStats& s, double scale, const std::string& in
   return y.str();
 }
 
+std::string figures_line(const AlgorithmFigures& f) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "pos <= %.3f m, heading <= %.1f deg, ANEES %.3g..%.3g, gated %ld", f.max_position_rmse(),
+                f.max_heading_rmse_deg(), f.min_anees(), f.max_anees(), f.gate_rejections);
+  return buf;
+}
+
+int run_validation(const Dataset& d, const NoiseEstimationOptions& o, const MrclamOptions& replay,
+                   const std::string& train_text, const std::string& test_text,
+                   const std::vector<std::string>& model_names, const std::vector<std::string>& algorithm_names,
+                   const std::string& baseline_path, const std::string& report_path) {
+  TimeSplit split = default_split(d, replay);
+  const TimeWindow data{split.train.start, split.test.end};
+  if (!train_text.empty()) split.train = parse_time_window(train_text, "--train");
+  if (!test_text.empty()) split.test = parse_time_window(test_text, "--test");
+  validate_split(split, data);
+  std::vector<NoiseModelKind> kinds;
+  for (const auto& m : model_names) kinds.push_back(parse_noise_model(m, "--models"));
+  std::vector<coopnav::protocol::Algorithm> algorithms;
+  for (const auto& a : algorithm_names) {
+    try {
+      algorithms.push_back(coopnav::protocol::algorithm(a));
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("--algorithms: " + std::string(e.what()));
+    }
+  }
+  const auto bounds = coopnav::eval::anees_bounds(3, 1);
+  std::ostringstream md;
+  md << "Split: train " << g(split.train.start, 5) << " .. " << g(split.train.end, 5) << " s, test "
+     << g(split.test.start, 5) << " .. " << g(split.test.end, 5) << " s (from the time origin). Cells: position RMSE / "
+     << "heading RMSE / ANEES (3 dof; 95 % bounds of one run [" << g(bounds.lower, 3) << ", " << g(bounds.upper, 3)
+     << "]). `gated`: chi-square rejections, all robots.\n\n";
+  std::printf("\n%s", md.str().c_str());
+  struct Summary {
+    std::string model, part, readings;
+    AlgorithmFigures f;
+  };
+  std::vector<Summary> summary;
+  auto evaluate = [&](const std::string& name, const MrclamNoise& noise) {
+    for (bool landmarks : {true, false}) {
+      for (int part = 0; part < 2; ++part) {
+        MrclamOptions opt = options_for(replay, part == 0 ? split.train : split.test);
+        opt.noise = noise;
+        opt.with_landmarks = landmarks;
+        const auto in = mrclam_run_input(d, opt);
+        const auto figures = evaluate_algorithms(in, algorithms);
+        std::ostringstream t;
+        t << "**" << name << ", " << (landmarks ? "with landmarks" : "robots only") << ", "
+          << (part == 0 ? "train" : "test (held out)") << "**\n\n" << markdown_table(figures) << "\n";
+        std::printf("%s", t.str().c_str());
+        std::fflush(stdout);
+        md << t.str();
+        for (const auto& f : figures) {
+          summary.push_back({name, part == 0 ? "train" : "test", landmarks ? "landmarks" : "robots only", f});
+        }
+      }
+    }
+  };
+  if (!baseline_path.empty()) {
+    const auto cfg = load_mrclam_config(baseline_path);
+    evaluate("baseline " + baseline_path + " (estimated on the whole run)", cfg.options.noise);
+  }
+  for (NoiseModelKind k : kinds) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const NoiseModel m = fit_noise_model(d, split.train, k, replay, o);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::ostringstream h;
+    h << "### model " << to_string(k) << " (fitted on the training part in " << g(wall, 3) << " s): sigma_v = sqrt("
+      << g(m.noise.odometry.v_abs, 4) << "^2 + (" << g(m.noise.odometry.v_fraction, 4) << " |v|)^2) m/s, sigma_w = sqrt("
+      << g(m.noise.odometry.omega_abs * kDeg, 4) << "^2 + (" << g(m.noise.odometry.omega_fraction, 4)
+      << " |w|)^2) deg/s, range " << g(m.noise.range_sigma, 4) << " m, bearing " << g(m.noise.bearing_sigma * kDeg, 4)
+      << " deg";
+    if (k == NoiseModelKind::kNis || k == NoiseModelKind::kNees) {
+      h << "; c = " << g(m.scale, 4) << " (" << m.fit.evaluations.size() << " runs, statistic "
+        << g(m.fit.evaluations.back().second, 4) << " vs target " << g(m.fit.target, 4)
+        << (m.fit.bracketed ? "" : ", NOT bracketed") << ")";
+    }
+    if (k == NoiseModelKind::kWindow) {
+      h << "; W = " << g(m.window_s) << " s (NIS by W:";
+      for (const auto& [W, nis] : m.nis_by_window) h << " " << g(W) << ": " << g(nis, 4);
+      h << "; target " << g(m.nis_target, 4) << ")";
+    }
+    h << "\n\n";
+    std::printf("%s", h.str().c_str());
+    md << h.str();
+    evaluate(std::string("model ") + to_string(k), m.noise);
+  }
+  std::ostringstream s;
+  s << "### summary (worst robot per cell)\n\n| model | readings | part | algorithm | figures |\n|---|---|---|---|---|\n";
+  for (const auto& x : summary) {
+    s << "| " << x.model << " | " << x.readings << " | " << x.part << " | " << x.f.algorithm << " | "
+      << figures_line(x.f) << " |\n";
+  }
+  std::printf("\n%s", s.str().c_str());
+  md << s.str();
+  if (!report_path.empty()) {
+    std::ofstream f(report_path);
+    f << md.str();
+    if (!f) throw std::runtime_error("cannot write " + report_path);
+    std::printf("wrote %s\n", report_path.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -56,7 +169,22 @@ int main(int argc, char** argv) {
   app.add_option("--dt", o.dt, "replay step the odometry sigmas are scaled to, s")->capture_default_str();
   app.add_option("--outlier-k", o.outlier_k, "outliers: beyond this many robust sigmas")->capture_default_str();
   app.add_option("--gate", gate_probability, "chi-square gate probability written to the config")->capture_default_str();
+  std::string model_name = "nis", train_text, test_text, report_path, baseline_path;
+  std::vector<std::string> model_names{"white", "window", "nis", "nees"};
+  std::vector<std::string> algorithm_names{"dead_reckoning", "centralized", "imdcl", "ci", "naive"};
+  bool validate = false;
+  app.add_option("--model", model_name, "noise model written: white, window, nis or nees (noise_fit.hpp)")
+      ->capture_default_str();
+  auto* out_opt = app.get_option("--out");
+  app.add_flag("--validate", validate, "train on one part of the data, evaluate every algorithm on both parts");
+  app.add_option("--train", train_text, "training part START,END (s from the time origin; default: first half)");
+  app.add_option("--test", test_text, "held-out part START,END (s; default: second half of the default window)");
+  app.add_option("--models", model_names, "noise models compared by --validate")->capture_default_str();
+  app.add_option("--algorithms", algorithm_names, "algorithms run by --validate")->capture_default_str();
+  app.add_option("--baseline", baseline_path, "--validate: also evaluate this config as it is (e.g. the committed one)");
+  app.add_option("--report", report_path, "--validate: write the tables (markdown) to this file");
   CLI11_PARSE(app, argc, argv);
+  if (!train_text.empty() || !test_text.empty()) validate = true;
   if (start >= 0.0) o.start = start;
   if (duration > 0.0) o.duration = duration;
   if (!(o.window > 0.0) || !(o.dt > 0.0)) {
@@ -74,6 +202,15 @@ int main(int argc, char** argv) {
                 "in %.2f s\n",
                 data_dir.c_str(), d.robots.size(), d.landmarks.size(), d.measurement_count(), d.ignored_measurements(),
                 std::chrono::duration<double>(t1 - t0).count());
+    MrclamOptions replay;  // the options the config writes (below)
+    replay.gate.probability = gate_probability;
+    replay.dt = o.dt;
+    const NoiseModelKind kind = parse_noise_model(model_name, "--model");
+    if (validate) {
+      const int rc = run_validation(d, o, replay, train_text, test_text, model_names, algorithm_names, baseline_path,
+                                    report_path);
+      if (rc != 0 || out_opt->count() == 0) return rc;
+    }
     const NoiseReport r = estimate_mrclam_noise(d, o);
     std::printf("window: %.3f .. %.3f s from the time origin %.3f (Unix s)\n\n", r.start, r.end, d.time_origin());
 
@@ -113,10 +250,17 @@ int main(int argc, char** argv) {
     mrow("all", r.all);
     std::printf("  (range in m, bearing in deg; outliers: beyond %g robust sigma in range or bearing)\n", o.outlier_k);
 
-    MrclamNoise n = r.recommended;
-    // Q must stay positive definite when the robot stands still.
-    n.odometry.v_abs = std::max(n.odometry.v_abs, 1e-3);
-    n.odometry.omega_abs = std::max(n.odometry.omega_abs, 1e-3);
+    const NoiseModel model = fit_noise_model(d, {r.start, r.end}, kind, replay, o);
+    const MrclamNoise n = model.noise;
+    if (kind == NoiseModelKind::kNis || kind == NoiseModelKind::kNees) {
+      std::printf("\nModel %s: odometry sigma scale c = %.4f (statistic %.4f, target %.4f; %zu runs of the centralized "
+                  "EKF)\n", to_string(kind), model.scale, model.fit.evaluations.back().second, model.fit.target,
+                  model.fit.evaluations.size());
+    } else if (kind == NoiseModelKind::kWindow) {
+      std::printf("\nModel window: W = %g s (NIS by W:", model.window_s);
+      for (const auto& [W, nis] : model.nis_by_window) std::printf(" %g s %.3f", W, nis);
+      std::printf("; target %.3f)\n", model.nis_target);
+    }
     std::printf("\nFor the replay at dt = %g s: sigma_v = sqrt(%.4f^2 + (%.3f |v|)^2) m/s, "
                 "sigma_w = sqrt(%.3f^2 + (%.3f |w|)^2) deg/s, sigma_range %.4f m, sigma_bearing %.3f deg\n",
                 o.dt, n.odometry.v_abs, n.odometry.v_fraction, n.odometry.omega_abs * kDeg, n.odometry.omega_fraction,
@@ -135,12 +279,9 @@ int main(int argc, char** argv) {
       << "  date: \"" << date << "\"\n"
       << "  window: {start: " << g(r.start) << ", end: " << g(r.end) << "}   # s from the time origin "
       << g(d.time_origin(), 13) << " (Unix s)\n"
+      << "  model: " << to_string(kind) << "   # noise_fit.hpp\n"
       << "  method: >-\n"
-      << "    odometry: time-averaged readings minus differentiated ground truth over windows of W = " << g(o.window)
-      << " s, robust sigma (1.4826 MAD) fitted as sqrt(abs^2 + (fraction |u|)^2) over bins of |u|,\n"
-      << "    scaled to the white per-step sigma at dt = " << g(o.dt) << " s by sqrt(W/dt);\n"
-      << "    range/bearing: residuals against ground truth (landmarks and robots), standard deviation of the inliers\n"
-      << "    (within " << g(o.outlier_k) << " robust sigma of the median).\n"
+      << "    " << model.method << "\n"
       << "noise:\n"
       << "  odometry:\n"
       << "    v_abs: " << g(n.odometry.v_abs) << "            # m/s\n"
@@ -158,6 +299,7 @@ int main(int argc, char** argv) {
       << "  ci: {weight: optimize, criterion: trace, relative_update: per_robot}\n"
       << "estimates:   # what was measured (informational; odometry at W, in m/s and deg/s)\n"
       << "  odometry_window_s: " << g(o.window) << "\n"
+      << "  odometry_sigma_scale: " << g(model.scale) << "   # c of the model (1: as estimated at W)\n"
       << "  odometry_windows: " << r.odometry.windows << "\n"
       << "  v_error:\n" << stats_yaml(r.odometry.v, 1.0, "    ")
       << "  omega_error_deg:\n" << stats_yaml(r.odometry.omega, kDeg, "    ")
@@ -178,6 +320,14 @@ int main(int argc, char** argv) {
       << "  outlier_fraction_landmarks: " << g(r.landmarks.outlier_fraction, 4) << "\n"
       << "  outlier_fraction_robots: " << g(r.robots.outlier_fraction, 4) << "\n"
       << "  ignored_barcodes: " << d.ignored_measurements() << "\n";
+    if (!model.fit.evaluations.empty()) {
+      y << "  scale_fit:   # (c, statistic) of every run of the centralized EKF in the search\n";
+      for (const auto& [c, v] : model.fit.evaluations) y << "    - [" << g(c) << ", " << g(v) << "]\n";
+    }
+    if (!model.nis_by_window.empty()) {
+      y << "  nis_by_window:   # W: centralized mean NIS of accepted readings (target " << g(model.nis_target) << ")\n";
+      for (const auto& [W, v] : model.nis_by_window) y << "    \"" << g(W) << "\": " << g(v) << "\n";
+    }
     // Check that what we write loads.
     parse_mrclam_config(y.str(), out_path);
     const auto parent = std::filesystem::path(out_path).parent_path();
