@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 
@@ -70,17 +71,20 @@ schedule:
   - {observer: 2, kind: known_landmark, targets: [102], from: 2.5, period: 3.0}
 )";
 
-/// The simulated team with the true odometry noise `k` times the scenario's, and the filter's Q the scenario's.
-data::RunInput simulated_team(double k, std::uint64_t run, bool gate) {
+/// The simulated team with the true odometry noise `k` times the scenario's (and the readings' noise `k_z` times),
+/// and the filter's Q and R the scenario's.
+data::RunInput simulated_team(double k, std::uint64_t run, bool gate, double k_z = 1.0) {
   io::Scenario s = io::parse_scenario(kScenario, "noise_fit");
   for (auto& r : s.robots) {
     r.odometry_noise.speed_fraction *= k;
     r.odometry_noise.speed_abs *= k;
     r.odometry_noise.turn_rate_sigma *= k;
+    for (auto& [kind, sigma] : r.sensor_noise) sigma *= k_z;
   }
   const sim::Simulator sim(s);
   data::RunInput in = protocol::simulated_run(sim, run);
   scale_odometry_noise(in, 1.0 / k);
+  scale_measurement_noise(in, 1.0 / k_z);
   in.team.gate = {gate, 0.997};
   return in;
 }
@@ -179,11 +183,33 @@ TEST(NoiseFit, FittedScaleRecoversTheTrueOdometryNoiseFactorInTheSimulator) {
       const data::RunInput in = simulated_team(k, 2, true);
       ScaleFitOptions o;
       o.target = target;
-      const ScaleFit f = fit_odometry_scale(in, o);
+      const ScaleFit f = fit_noise_scale(in, o);
       EXPECT_TRUE(f.bracketed);
       EXPECT_NEAR(f.scale / k, 1.0, 0.15) << "c = " << f.scale << " after " << f.evaluations.size() << " runs";
       EXPECT_NEAR(statistic(f.at_scale, target) / f.target, 1.0, 0.02);
       EXPECT_LE(f.evaluations.size(), 12u);
+      std::printf("%s k = %g: c = %.4f after %zu runs\n", to_string(target), k, f.scale, f.evaluations.size());
+    }
+  }
+}
+
+TEST(NoiseFit, FittedInflationRecoversACommonNoiseFactorInTheSimulator) {
+  // Odometry and reading noise both k times what the filter is told; c scaling Q and R together must give k.
+  for (double k : {0.5, 3.0}) {
+    for (FitTarget target : {FitTarget::kNis, FitTarget::kNees}) {
+      SCOPED_TRACE(std::string(to_string(target)) + " k = " + std::to_string(k));
+      const data::RunInput in = simulated_team(k, 3, true, k);
+      ScaleFitOptions o;
+      o.target = target;
+      o.measurements = true;
+      const ScaleFit f = fit_noise_scale(in, o);
+      EXPECT_TRUE(f.bracketed);
+      EXPECT_NEAR(f.scale / k, 1.0, 0.15) << "c = " << f.scale << " after " << f.evaluations.size() << " runs";
+      std::printf("%s k = %g (Q and R): c = %.4f after %zu runs\n", to_string(target), k, f.scale, f.evaluations.size());
+      // Q only cannot do it when the readings are too: the same search on Q alone lands elsewhere.
+      o.measurements = false;
+      const ScaleFit q_only = fit_noise_scale(in, o);
+      EXPECT_GT(std::abs(std::log(q_only.scale / k)), std::abs(std::log(f.scale / k)));
     }
   }
 }
@@ -193,7 +219,7 @@ TEST(NoiseFit, TargetOutsideTheBracketIsReported) {
   ScaleFitOptions o;
   o.min_scale = 0.25;
   o.max_scale = 0.5;  // the true factor is 2.5: NIS stays too large over the whole bracket
-  const ScaleFit f = fit_odometry_scale(in, o);
+  const ScaleFit f = fit_noise_scale(in, o);
   EXPECT_FALSE(f.bracketed);
   EXPECT_DOUBLE_EQ(f.scale, 0.5);
   EXPECT_GT(f.at_scale.mean_nis, f.target);

@@ -170,17 +170,21 @@ int main(int argc, char** argv) {
   app.add_option("--outlier-k", o.outlier_k, "outliers: beyond this many robust sigmas")->capture_default_str();
   app.add_option("--gate", gate_probability, "chi-square gate probability written to the config")->capture_default_str();
   std::string model_name = "nis", train_text, test_text, report_path, baseline_path;
-  std::vector<std::string> model_names{"white", "window", "nis", "nees"};
+  std::vector<std::string> model_names{"white", "window", "nis", "nees", "inflate"};
   std::vector<std::string> algorithm_names{"dead_reckoning", "centralized", "imdcl", "ci", "naive"};
   bool validate = false;
-  app.add_option("--model", model_name, "noise model written: white, window, nis or nees (noise_fit.hpp)")
+  app.add_option("--model", model_name, "noise model written: white, window, nis, nees or inflate (noise_fit.hpp)")
       ->capture_default_str();
   auto* out_opt = app.get_option("--out");
   app.add_flag("--validate", validate, "train on one part of the data, evaluate every algorithm on both parts");
   app.add_option("--train", train_text, "training part START,END (s from the time origin; default: first half)");
   app.add_option("--test", test_text, "held-out part START,END (s; default: second half of the default window)");
-  app.add_option("--models", model_names, "noise models compared by --validate")->capture_default_str();
-  app.add_option("--algorithms", algorithm_names, "algorithms run by --validate")->capture_default_str();
+  app.add_option("--models", model_names, "noise models compared by --validate")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--algorithms", algorithm_names, "algorithms run by --validate")
+      ->delimiter(',')
+      ->capture_default_str();
   app.add_option("--baseline", baseline_path, "--validate: also evaluate this config as it is (e.g. the committed one)");
   app.add_option("--report", report_path, "--validate: write the tables (markdown) to this file");
   CLI11_PARSE(app, argc, argv);

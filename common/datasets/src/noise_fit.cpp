@@ -95,6 +95,12 @@ void scale_odometry_noise(data::RunInput& input, double factor) {
   }
 }
 
+void scale_measurement_noise(data::RunInput& input, double factor) {
+  for (auto& s : input.steps) {
+    for (auto& z : s.measurements) z.R *= factor * factor;
+  }
+}
+
 OdometryNoise scaled(const OdometryNoise& n, double factor) {
   OdometryNoise s = n;
   s.v_abs *= factor;
@@ -257,11 +263,12 @@ ScaleFit fit_scale(const std::function<Consistency(double)>& run, const ScaleFit
   return fit;
 }
 
-ScaleFit fit_odometry_scale(const data::RunInput& train, const ScaleFitOptions& options) {
+ScaleFit fit_noise_scale(const data::RunInput& train, const ScaleFitOptions& options) {
   return fit_scale(
       [&](double c) {
         data::RunInput in = train;
         scale_odometry_noise(in, c);
+        if (options.measurements) scale_measurement_noise(in, c);
         return centralized_consistency(in);
       },
       options);
@@ -273,15 +280,17 @@ const char* to_string(NoiseModelKind kind) {
     case NoiseModelKind::kWindow: return "window";
     case NoiseModelKind::kNis: return "nis";
     case NoiseModelKind::kNees: return "nees";
+    case NoiseModelKind::kInflate: return "inflate";
   }
   return "?";
 }
 
 NoiseModelKind parse_noise_model(const std::string& text, const std::string& option) {
-  for (auto k : {NoiseModelKind::kWhite, NoiseModelKind::kWindow, NoiseModelKind::kNis, NoiseModelKind::kNees}) {
+  for (auto k : {NoiseModelKind::kWhite, NoiseModelKind::kWindow, NoiseModelKind::kNis, NoiseModelKind::kNees,
+                 NoiseModelKind::kInflate}) {
     if (text == to_string(k)) return k;
   }
-  throw std::invalid_argument(option + ": expected white, window, nis or nees, got '" + text + "'");
+  throw std::invalid_argument(option + ": expected white, window, nis, nees or inflate, got '" + text + "'");
 }
 
 namespace {
@@ -358,7 +367,8 @@ NoiseModel fit_noise_model(const Dataset& dataset, const TimeWindow& window, Noi
       o.noise = m.noise;
       ScaleFitOptions f = fit;
       f.target = kind == NoiseModelKind::kNis ? FitTarget::kNis : FitTarget::kNees;
-      m.fit = fit_odometry_scale(mrclam_run_input(dataset, o), f);
+      f.measurements = false;
+      m.fit = fit_noise_scale(mrclam_run_input(dataset, o), f);
       m.scale = m.fit.scale;
       m.noise.odometry = scaled(m.noise.odometry, m.scale);
       m.method = white + ", then every odometry sigma times c = " + g(m.scale) + ", fitted so that the centralized " +
@@ -368,6 +378,22 @@ NoiseModel fit_noise_model(const Dataset& dataset, const TimeWindow& window, Noi
                  " over the window equals " + g(m.fit.target) +
                  (kind == NoiseModelKind::kNis ? " (the chi2_2 mean truncated at the gate)" : "") +
                  (m.fit.bracketed ? "" : " [not reached inside the search bracket]") + rb + ".";
+      break;
+    }
+    case NoiseModelKind::kInflate: {
+      o.noise = m.noise;
+      ScaleFitOptions f = fit;
+      f.target = FitTarget::kNees;
+      f.measurements = true;
+      m.fit = fit_noise_scale(mrclam_run_input(dataset, o), f);
+      m.scale = m.fit.scale;
+      m.noise.odometry = scaled(m.noise.odometry, m.scale);
+      m.noise.range_sigma *= m.scale;
+      m.noise.bearing_sigma *= m.scale;
+      m.method = white + rb + "; then every sigma (odometry, range, bearing) times c = " + g(m.scale) +
+                 ", fitted so that the centralized EKF's mean pose NEES (3 dof, against ground truth) over the window " +
+                 "equals " + g(m.fit.target) + (m.fit.bracketed ? "" : " [not reached inside the search bracket]") +
+                 ": a covariance inflation for the time-correlated errors of odometry and readings.";
       break;
     }
   }

@@ -60,6 +60,8 @@ MrclamOptions options_for(const MrclamOptions& base, const TimeWindow& window);
 
 /// Multiplies every odometry sample's Q by factor^2 (every sigma by `factor`).
 void scale_odometry_noise(data::RunInput& input, double factor);
+/// Multiplies every reading's R by factor^2 (the landmark position covariance is left as published).
+void scale_measurement_noise(data::RunInput& input, double factor);
 /// The same for the noise parameters: every sigma of sigma_v(v), sigma_omega(omega) times `factor`.
 OdometryNoise scaled(const OdometryNoise& noise, double factor);
 
@@ -92,6 +94,9 @@ struct ScaleFitOptions {
   double min_scale = 0.25, max_scale = 16.0;  ///< search bracket for c
   double tolerance = 0.01;                    ///< stop when |log(statistic / target)| < tolerance
   int max_evaluations = 20;
+  /// false: c scales Q only; true: Q and R alike (every sigma of the model times c: a covariance inflation that,
+  /// gate aside, leaves the estimates unchanged and scales P by c^2).
+  bool measurements = false;
 };
 
 struct ScaleFit {
@@ -105,9 +110,9 @@ struct ScaleFit {
 /// The statistic of `target` from a consistency run.
 double statistic(const Consistency& c, FitTarget target);
 
-/// Fits c on `train` (its Q as built, i.e. c = 1 is the model as estimated). Throws std::invalid_argument for bad
+/// Fits c on `train` (its Q and R as built, i.e. c = 1 is the model as estimated). Throws std::invalid_argument for bad
 /// options (non-positive or NaN bracket, min >= max, tolerance <= 0).
-ScaleFit fit_odometry_scale(const data::RunInput& train, const ScaleFitOptions& options);
+ScaleFit fit_noise_scale(const data::RunInput& train, const ScaleFitOptions& options);
 
 /// The root search alone, on any decreasing positive function f(c) (for tests): c with f(c) = target.
 ScaleFit fit_scale(const std::function<Consistency(double)>& run, const ScaleFitOptions& options);
@@ -118,11 +123,13 @@ ScaleFit fit_scale(const std::function<Consistency(double)>& run, const ScaleFit
 ///           nearest its target (the time scale at which the filter's innovations are consistent);
 ///   nis:    white, every odometry sigma times c fitted so that the centralized EKF's mean NIS of the accepted
 ///           readings equals its target (no ground truth needed for the fit);
-///   nees:   the same with the mean pose NEES (target 3).
-/// Range and bearing sigmas are those of the white estimate in every model.
-enum class NoiseModelKind { kWhite, kWindow, kNis, kNees };
+///   nees:   the same with the mean pose NEES (target 3);
+///   inflate: every sigma of the white model, odometry, range and bearing alike, times c fitted so that the mean pose
+///           NEES is 3: a covariance inflation (the estimates stay those of the white model, gate aside).
+/// Range and bearing sigmas are those of the white estimate in every model but inflate.
+enum class NoiseModelKind { kWhite, kWindow, kNis, kNees, kInflate };
 const char* to_string(NoiseModelKind kind);
-/// "white", "window", "nis" or "nees"; throws std::invalid_argument naming `option`.
+/// "white", "window", "nis", "nees" or "inflate"; throws std::invalid_argument naming `option`.
 NoiseModelKind parse_noise_model(const std::string& text, const std::string& option);
 
 struct NoiseModel {
@@ -130,8 +137,8 @@ struct NoiseModel {
   MrclamNoise noise;        ///< what the replay uses
   NoiseReport report;       ///< the estimate at W = NoiseEstimationOptions::window on the window
   double window_s = 0.0;    ///< W of the sigma (window: the chosen W)
-  double scale = 1.0;       ///< c (nis, nees)
-  ScaleFit fit;             ///< nis, nees: the search
+  double scale = 1.0;       ///< c (nis, nees, inflate)
+  ScaleFit fit;             ///< nis, nees, inflate: the search
   std::vector<std::pair<double, double>> nis_by_window;  ///< window: (W, centralized mean NIS)
   double nis_target = 0.0;  ///< window: the NIS target
   std::string method;       ///< one paragraph for the config's provenance
