@@ -89,6 +89,12 @@ data::RunInput simulated_team(double k, std::uint64_t run, bool gate, double k_z
   return in;
 }
 
+/// chi2_2 threshold of 0.997 over the threshold of the kept probability at c: must be c^2.
+double stats_threshold_ratio(double c) {
+  const double p = gate_probability_kept(0.997, 2, c);
+  return -std::log(1.0 - 0.997) / -std::log(1.0 - p);  // chi2_2 quantile: -2 ln(1 - p)
+}
+
 template <class F>
 std::string error_of(F f) {
   try {
@@ -212,6 +218,32 @@ TEST(NoiseFit, FittedInflationRecoversACommonNoiseFactorInTheSimulator) {
       EXPECT_GT(std::abs(std::log(q_only.scale / k)), std::abs(std::log(f.scale / k)));
     }
   }
+}
+
+TEST(NoiseFit, InflationWithTheKeptGateChangesOnlyTheCovariance) {
+  // Q, R and P(0) times c^2 with the gate's threshold divided by c^2: the same readings are rejected, the estimates
+  // are the same, NEES and NIS are divided by c^2. With the gate probability unchanged more readings pass.
+  const double c = 3.0;
+  data::RunInput in = simulated_team(1.0, 4, true);
+  scale_odometry_noise(in, 1.0 / 3.0);  // over-confident, so the gate rejects some readings
+  const Consistency base = centralized_consistency(in);
+  ASSERT_GT(base.rejected, 20);
+  EXPECT_NEAR(stats_threshold_ratio(c), c * c, 1e-9);
+  data::RunInput inflated = in;
+  scale_odometry_noise(inflated, c);
+  scale_measurement_noise(inflated, c);
+  for (auto& r : inflated.robots) r.P0 *= c * c;
+  data::RunInput wide = inflated;
+  inflated.team.gate.probability = gate_probability_kept(in.team.gate.probability, 2, c);
+  const Consistency kept = centralized_consistency(inflated);
+  EXPECT_EQ(kept.rejected, base.rejected);
+  EXPECT_NEAR(kept.mean_nis * c * c, base.mean_nis, 1e-9 * base.mean_nis);
+  EXPECT_NEAR(kept.anees * c * c, base.anees, 1e-9 * base.anees);
+  ASSERT_EQ(kept.position_rmse.size(), base.position_rmse.size());
+  for (std::size_t i = 0; i < base.position_rmse.size(); ++i) {
+    EXPECT_NEAR(kept.position_rmse[i], base.position_rmse[i], 1e-9);
+  }
+  EXPECT_LT(centralized_consistency(wide).rejected, base.rejected / 2);
 }
 
 TEST(NoiseFit, TargetOutsideTheBracketIsReported) {

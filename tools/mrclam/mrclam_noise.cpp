@@ -87,11 +87,12 @@ int run_validation(const Dataset& d, const NoiseEstimationOptions& o, const Mrcl
     AlgorithmFigures f;
   };
   std::vector<Summary> summary;
-  auto evaluate = [&](const std::string& name, const MrclamNoise& noise) {
+  auto evaluate = [&](const std::string& name, const MrclamNoise& noise, double gate_probability) {
     for (bool landmarks : {true, false}) {
       for (int part = 0; part < 2; ++part) {
         MrclamOptions opt = options_for(replay, part == 0 ? split.train : split.test);
         opt.noise = noise;
+        opt.gate.probability = gate_probability;
         opt.with_landmarks = landmarks;
         const auto in = mrclam_run_input(d, opt);
         const auto figures = evaluate_algorithms(in, algorithms);
@@ -109,7 +110,8 @@ int run_validation(const Dataset& d, const NoiseEstimationOptions& o, const Mrcl
   };
   if (!baseline_path.empty()) {
     const auto cfg = load_mrclam_config(baseline_path);
-    evaluate("baseline " + baseline_path + " (estimated on the whole run)", cfg.options.noise);
+    evaluate("baseline " + baseline_path + " (estimated on the whole run)", cfg.options.noise,
+             cfg.options.gate.probability);
   }
   for (NoiseModelKind k : kinds) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -120,8 +122,9 @@ int run_validation(const Dataset& d, const NoiseEstimationOptions& o, const Mrcl
       << g(m.noise.odometry.v_abs, 4) << "^2 + (" << g(m.noise.odometry.v_fraction, 4) << " |v|)^2) m/s, sigma_w = sqrt("
       << g(m.noise.odometry.omega_abs * kDeg, 4) << "^2 + (" << g(m.noise.odometry.omega_fraction, 4)
       << " |w|)^2) deg/s, range " << g(m.noise.range_sigma, 4) << " m, bearing " << g(m.noise.bearing_sigma * kDeg, 4)
-      << " deg";
-    if (k == NoiseModelKind::kNis || k == NoiseModelKind::kNees) {
+      << " deg, gate probability " << g(m.gate_probability, 4);
+    if (k == NoiseModelKind::kNis || k == NoiseModelKind::kNees || k == NoiseModelKind::kInflate ||
+        k == NoiseModelKind::kInflateWideGate) {
       h << "; c = " << g(m.scale, 4) << " (" << m.fit.evaluations.size() << " runs, statistic "
         << g(m.fit.evaluations.back().second, 4) << " vs target " << g(m.fit.target, 4)
         << (m.fit.bracketed ? "" : ", NOT bracketed") << ")";
@@ -134,7 +137,7 @@ int run_validation(const Dataset& d, const NoiseEstimationOptions& o, const Mrcl
     h << "\n\n";
     std::printf("%s", h.str().c_str());
     md << h.str();
-    evaluate(std::string("model ") + to_string(k), m.noise);
+    evaluate(std::string("model ") + to_string(k), m.noise, m.gate_probability);
   }
   std::ostringstream s;
   s << "### summary (worst robot per cell)\n\n| model | readings | part | algorithm | figures |\n|---|---|---|---|---|\n";
@@ -169,11 +172,11 @@ int main(int argc, char** argv) {
   app.add_option("--dt", o.dt, "replay step the odometry sigmas are scaled to, s")->capture_default_str();
   app.add_option("--outlier-k", o.outlier_k, "outliers: beyond this many robust sigmas")->capture_default_str();
   app.add_option("--gate", gate_probability, "chi-square gate probability written to the config")->capture_default_str();
-  std::string model_name = "nis", train_text, test_text, report_path, baseline_path;
-  std::vector<std::string> model_names{"white", "window", "nis", "nees", "inflate"};
+  std::string model_name = "inflate", train_text, test_text, report_path, baseline_path;
+  std::vector<std::string> model_names{"white", "window", "nis", "nees", "inflate_wide_gate", "inflate"};
   std::vector<std::string> algorithm_names{"dead_reckoning", "centralized", "imdcl", "ci", "naive"};
   bool validate = false;
-  app.add_option("--model", model_name, "noise model written: white, window, nis, nees or inflate (noise_fit.hpp)")
+  app.add_option("--model", model_name, "noise model written: white, window, nis, nees, inflate or inflate_wide_gate (noise_fit.hpp)")
       ->capture_default_str();
   auto* out_opt = app.get_option("--out");
   app.add_flag("--validate", validate, "train on one part of the data, evaluate every algorithm on both parts");
@@ -255,8 +258,10 @@ int main(int argc, char** argv) {
     std::printf("  (range in m, bearing in deg; outliers: beyond %g robust sigma in range or bearing)\n", o.outlier_k);
 
     const NoiseModel model = fit_noise_model(d, {r.start, r.end}, kind, replay, o);
+    const TimeSplit halves = default_split(d, replay);
+    const TimeWindow fit_window{std::max(r.start, halves.train.start), std::min(r.end, halves.test.end)};
     const MrclamNoise n = model.noise;
-    if (kind == NoiseModelKind::kNis || kind == NoiseModelKind::kNees) {
+    if (!model.fit.evaluations.empty()) {
       std::printf("\nModel %s: odometry sigma scale c = %.4f (statistic %.4f, target %.4f; %zu runs of the centralized "
                   "EKF)\n", to_string(kind), model.scale, model.fit.evaluations.back().second, model.fit.target,
                   model.fit.evaluations.size());
@@ -284,6 +289,8 @@ int main(int argc, char** argv) {
       << "  window: {start: " << g(r.start) << ", end: " << g(r.end) << "}   # s from the time origin "
       << g(d.time_origin(), 13) << " (Unix s)\n"
       << "  model: " << to_string(kind) << "   # noise_fit.hpp\n"
+      << "  fit_window: {start: " << g(fit_window.start) << ", end: " << g(fit_window.end)
+      << "}   # s: the replay window of the fit's runs (where every robot has odometry and truth)\n"
       << "  method: >-\n"
       << "    " << model.method << "\n"
       << "noise:\n"
@@ -299,11 +306,15 @@ int main(int argc, char** argv) {
       << "  with_landmarks: true\n"
       << "  robot_to_robot: true\n"
       << "  initial_sigma: {x: 0.02, y: 0.02, heading_deg: 1.0}\n"
-      << "  gate: {enabled: true, probability: " << g(gate_probability) << "}\n"
+      << "  gate: {enabled: true, probability: " << g(model.gate_probability, 10) << "}"
+      << (model.gate_probability != gate_probability
+              ? "   # --gate " + g(gate_probability) + " with its chi2_2 threshold / c^2 (noise_fit.hpp, inflate)"
+              : std::string())
+      << "\n"
       << "  ci: {weight: optimize, criterion: trace, relative_update: per_robot}\n"
       << "estimates:   # what was measured (informational; odometry at W, in m/s and deg/s)\n"
       << "  odometry_window_s: " << g(o.window) << "\n"
-      << "  odometry_sigma_scale: " << g(model.scale) << "   # c of the model (1: as estimated at W)\n"
+      << "  sigma_scale: " << g(model.scale) << "   # c of the model (1: as estimated at W)\n"
       << "  odometry_windows: " << r.odometry.windows << "\n"
       << "  v_error:\n" << stats_yaml(r.odometry.v, 1.0, "    ")
       << "  omega_error_deg:\n" << stats_yaml(r.odometry.omega, kDeg, "    ")

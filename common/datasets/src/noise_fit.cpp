@@ -263,12 +263,20 @@ ScaleFit fit_scale(const std::function<Consistency(double)>& run, const ScaleFit
   return fit;
 }
 
+double gate_probability_kept(double probability, int dof, double c) {
+  // Kept below 1 (c < 1 raises the threshold, and chi2_cdf rounds to 1 far in the tail).
+  return std::min(stats::chi2_cdf(stats::chi2_quantile(probability, dof) / (c * c), dof), 1.0 - 1e-12);
+}
+
 ScaleFit fit_noise_scale(const data::RunInput& train, const ScaleFitOptions& options) {
   return fit_scale(
       [&](double c) {
         data::RunInput in = train;
         scale_odometry_noise(in, c);
         if (options.measurements) scale_measurement_noise(in, c);
+        if (options.measurements && options.keep_gate) {
+          in.team.gate.probability = gate_probability_kept(train.team.gate.probability, 2, c);
+        }
         return centralized_consistency(in);
       },
       options);
@@ -281,16 +289,17 @@ const char* to_string(NoiseModelKind kind) {
     case NoiseModelKind::kNis: return "nis";
     case NoiseModelKind::kNees: return "nees";
     case NoiseModelKind::kInflate: return "inflate";
+    case NoiseModelKind::kInflateWideGate: return "inflate_wide_gate";
   }
   return "?";
 }
 
 NoiseModelKind parse_noise_model(const std::string& text, const std::string& option) {
   for (auto k : {NoiseModelKind::kWhite, NoiseModelKind::kWindow, NoiseModelKind::kNis, NoiseModelKind::kNees,
-                 NoiseModelKind::kInflate}) {
+                 NoiseModelKind::kInflate, NoiseModelKind::kInflateWideGate}) {
     if (text == to_string(k)) return k;
   }
-  throw std::invalid_argument(option + ": expected white, window, nis, nees or inflate, got '" + text + "'");
+  throw std::invalid_argument(option + ": expected white, window, nis, nees, inflate or inflate_wide_gate, got '" + text + "'");
 }
 
 namespace {
@@ -321,6 +330,7 @@ NoiseModel fit_noise_model(const Dataset& dataset, const TimeWindow& window, Noi
                            const ScaleFitOptions& fit) {
   NoiseModel m;
   m.kind = kind;
+  m.gate_probability = replay.gate.probability;
   m.report = estimate_on(dataset, window, estimation, estimation.window);
   m.noise = floored(m.report.recommended);
   m.window_s = estimation.window;
@@ -380,11 +390,13 @@ NoiseModel fit_noise_model(const Dataset& dataset, const TimeWindow& window, Noi
                  (m.fit.bracketed ? "" : " [not reached inside the search bracket]") + rb + ".";
       break;
     }
-    case NoiseModelKind::kInflate: {
+    case NoiseModelKind::kInflate:
+    case NoiseModelKind::kInflateWideGate: {
       o.noise = m.noise;
       ScaleFitOptions f = fit;
       f.target = FitTarget::kNees;
       f.measurements = true;
+      f.keep_gate = kind == NoiseModelKind::kInflate;
       m.fit = fit_noise_scale(mrclam_run_input(dataset, o), f);
       m.scale = m.fit.scale;
       m.noise.odometry = scaled(m.noise.odometry, m.scale);
@@ -393,7 +405,11 @@ NoiseModel fit_noise_model(const Dataset& dataset, const TimeWindow& window, Noi
       m.method = white + rb + "; then every sigma (odometry, range, bearing) times c = " + g(m.scale) +
                  ", fitted so that the centralized EKF's mean pose NEES (3 dof, against ground truth) over the window " +
                  "equals " + g(m.fit.target) + (m.fit.bracketed ? "" : " [not reached inside the search bracket]") +
-                 ": a covariance inflation for the time-correlated errors of odometry and readings.";
+                 ": a covariance inflation for the time-correlated errors of odometry and readings" +
+                 (f.keep_gate ? "; the gate probability lowered so that its chi2_2 threshold is divided by c^2 "
+                                "(it rejects what it rejected with the white model)."
+                              : "; the gate probability unchanged.");
+      if (f.keep_gate) m.gate_probability = gate_probability_kept(replay.gate.probability, 2, m.scale);
       break;
     }
   }

@@ -97,7 +97,14 @@ struct ScaleFitOptions {
   /// false: c scales Q only; true: Q and R alike (every sigma of the model times c: a covariance inflation that,
   /// gate aside, leaves the estimates unchanged and scales P by c^2).
   bool measurements = false;
+  /// With `measurements`: keep the gate's decisions those of c = 1 (gate_probability_kept), instead of letting the
+  /// inflated S widen the gate c times (in sigmas).
+  bool keep_gate = false;
 };
+
+/// The gate probability whose chi2_dof threshold is that of `probability` divided by c^2: with R and Q inflated by
+/// c^2 (and P with them) it rejects what the gate at `probability` rejected at c = 1.
+double gate_probability_kept(double probability, int dof, double c);
 
 struct ScaleFit {
   double scale = 1.0;
@@ -125,11 +132,13 @@ ScaleFit fit_scale(const std::function<Consistency(double)>& run, const ScaleFit
 ///           readings equals its target (no ground truth needed for the fit);
 ///   nees:   the same with the mean pose NEES (target 3);
 ///   inflate: every sigma of the white model, odometry, range and bearing alike, times c fitted so that the mean pose
-///           NEES is 3: a covariance inflation (the estimates stay those of the white model, gate aside).
+///           NEES is 3: a covariance inflation. The gate keeps its decisions (gate_probability_kept), so the estimates
+///           stay those of the white model (but for the initial covariance, not inflated) and only P changes;
+///   inflate_wide_gate: the same with the gate probability unchanged (the gate c times wider in sigmas).
 /// Range and bearing sigmas are those of the white estimate in every model but inflate.
-enum class NoiseModelKind { kWhite, kWindow, kNis, kNees, kInflate };
+enum class NoiseModelKind { kWhite, kWindow, kNis, kNees, kInflate, kInflateWideGate };
 const char* to_string(NoiseModelKind kind);
-/// "white", "window", "nis", "nees" or "inflate"; throws std::invalid_argument naming `option`.
+/// "white", "window", "nis", "nees", "inflate" or "inflate_wide_gate"; throws std::invalid_argument naming `option`.
 NoiseModelKind parse_noise_model(const std::string& text, const std::string& option);
 
 struct NoiseModel {
@@ -141,6 +150,7 @@ struct NoiseModel {
   ScaleFit fit;             ///< nis, nees, inflate: the search
   std::vector<std::pair<double, double>> nis_by_window;  ///< window: (W, centralized mean NIS)
   double nis_target = 0.0;  ///< window: the NIS target
+  double gate_probability = 0.0;  ///< the gate the replay must use with this model (inflate: kept; else as given)
   std::string method;       ///< one paragraph for the config's provenance
 };
 
