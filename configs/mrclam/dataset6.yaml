@@ -3,30 +3,30 @@
 dataset: MRCLAM_Dataset6
 provenance:
   command: "coopnav-mrclam-noise --data ../../shared/data/mrclam/MRCLAM_Dataset6 --out configs/mrclam/dataset6.yaml"
-  date: "2026-12-22T13:53:50Z"
+  date: "2026-12-22T13:57:22Z"
   window: {start: 0, end: 900}   # s from the time origin 1248444175.103 (Unix s)
   model: inflate   # noise_fit.hpp
   fit_window: {start: 15.94, end: 771.86}   # s: the replay window of the fit's runs (where every robot has odometry and truth)
   method: >-
-    odometry: time-averaged readings minus differentiated ground truth over windows of W = 1 s, robust sigma (1.4826 MAD) fitted as sqrt(abs^2 + (fraction |u|)^2) over bins of |u|, scaled to the white per-step sigma at dt = 0.02 s by sqrt(W/dt); range/bearing: residuals against ground truth (landmarks and robots), standard deviation of the inliers (within 5 robust sigma of the median); then every sigma (odometry, range, bearing) times c = 3.061, fitted so that the centralized EKF's mean pose NEES (3 dof, against ground truth) over the window equals 3: a covariance inflation for the time-correlated errors of odometry and readings; the gate probability lowered so that its chi2_2 threshold is divided by c^2 (it rejects what it rejected with the white model).
+    odometry: time-averaged readings minus differentiated ground truth over windows of W = 1 s, robust sigma (1.4826 MAD) fitted as sqrt(abs^2 + (fraction |u|)^2) over bins of |u|, scaled to the white per-step sigma at dt = 0.02 s by sqrt(W/dt); range/bearing: residuals against ground truth (landmarks and robots), standard deviation of the inliers (within 5 robust sigma of the median); then every sigma (odometry, range, bearing) times c = 3.033, fitted so that the centralized EKF's mean pose NEES (3 dof, against ground truth) over the window equals 3: a covariance inflation for the time-correlated errors of odometry and readings; the gate probability unchanged.
 noise:
   odometry:
-    v_abs: 0.15515            # m/s
-    v_fraction: 0.937497
-    omega_abs_deg: 33.7171    # deg/s
-    omega_fraction: 2.98227
-  range: 0.479746               # m
-  bearing_deg: 1.9229
+    v_abs: 0.153722            # m/s
+    v_fraction: 0.92887
+    omega_abs_deg: 33.4068    # deg/s
+    omega_fraction: 2.95483
+  range: 0.475331               # m
+  bearing_deg: 1.9052
 replay:
   dt: 0.02
   with_landmarks: true
   robot_to_robot: true
   initial_sigma: {x: 0.02, y: 0.02, heading_deg: 1.0}
-  gate: {enabled: true, probability: 0.461958983}   # --gate 0.997 with its chi2_2 threshold / c^2 (noise_fit.hpp, inflate)
+  gate: {enabled: true, probability: 0.997}
   ci: {weight: optimize, criterion: trace, relative_update: per_robot}
 estimates:   # what was measured (informational; odometry at W, in m/s and deg/s)
   odometry_window_s: 1
-  sigma_scale: 3.06142   # c of the model (1: as estimated at W)
+  sigma_scale: 3.03325   # c of the model (1: as estimated at W)
   odometry_windows: 4246
   v_error:
     n: 4246
@@ -79,9 +79,9 @@ estimates:   # what was measured (informational; odometry at W, in m/s and deg/s
   outlier_fraction_robots: 0.03414
   ignored_barcodes: 6
   scale_fit:   # (c, statistic) of every run of the centralized EKF in the search
-    - [0.25, 4713.08]
-    - [16, 0.110657]
-    - [4.41535, 1.44593]
-    - [3.40763, 2.42332]
-    - [2.95288, 3.22374]
-    - [3.06142, 3.00002]
+    - [0.25, 1170.78]
+    - [16, 0.18047]
+    - [4.22413, 1.55219]
+    - [3.18882, 2.71599]
+    - [2.93738, 3.19783]
+    - [3.03325, 3.00002]

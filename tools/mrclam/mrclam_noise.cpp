@@ -124,7 +124,7 @@ int run_validation(const Dataset& d, const NoiseEstimationOptions& o, const Mrcl
       << " |w|)^2) deg/s, range " << g(m.noise.range_sigma, 4) << " m, bearing " << g(m.noise.bearing_sigma * kDeg, 4)
       << " deg, gate probability " << g(m.gate_probability, 4);
     if (k == NoiseModelKind::kNis || k == NoiseModelKind::kNees || k == NoiseModelKind::kInflate ||
-        k == NoiseModelKind::kInflateWideGate) {
+        k == NoiseModelKind::kInflateKeptGate) {
       h << "; c = " << g(m.scale, 4) << " (" << m.fit.evaluations.size() << " runs, statistic "
         << g(m.fit.evaluations.back().second, 4) << " vs target " << g(m.fit.target, 4)
         << (m.fit.bracketed ? "" : ", NOT bracketed") << ")";
@@ -173,10 +173,10 @@ int main(int argc, char** argv) {
   app.add_option("--outlier-k", o.outlier_k, "outliers: beyond this many robust sigmas")->capture_default_str();
   app.add_option("--gate", gate_probability, "chi-square gate probability written to the config")->capture_default_str();
   std::string model_name = "inflate", train_text, test_text, report_path, baseline_path;
-  std::vector<std::string> model_names{"white", "window", "nis", "nees", "inflate_wide_gate", "inflate"};
+  std::vector<std::string> model_names{"white", "window", "nis", "nees", "inflate_kept_gate", "inflate"};
   std::vector<std::string> algorithm_names{"dead_reckoning", "centralized", "imdcl", "ci", "naive"};
   bool validate = false;
-  app.add_option("--model", model_name, "noise model written: white, window, nis, nees, inflate or inflate_wide_gate (noise_fit.hpp)")
+  app.add_option("--model", model_name, "noise model written: white, window, nis, nees, inflate or inflate_kept_gate (noise_fit.hpp)")
       ->capture_default_str();
   auto* out_opt = app.get_option("--out");
   app.add_flag("--validate", validate, "train on one part of the data, evaluate every algorithm on both parts");
@@ -308,7 +308,7 @@ int main(int argc, char** argv) {
       << "  initial_sigma: {x: 0.02, y: 0.02, heading_deg: 1.0}\n"
       << "  gate: {enabled: true, probability: " << g(model.gate_probability, 10) << "}"
       << (model.gate_probability != gate_probability
-              ? "   # --gate " + g(gate_probability) + " with its chi2_2 threshold / c^2 (noise_fit.hpp, inflate)"
+              ? "   # --gate " + g(gate_probability) + " with its chi2_2 threshold / c^2 (noise_fit.hpp, inflate_kept_gate)"
               : std::string())
       << "\n"
       << "  ci: {weight: optimize, criterion: trace, relative_update: per_robot}\n"

@@ -289,17 +289,18 @@ const char* to_string(NoiseModelKind kind) {
     case NoiseModelKind::kNis: return "nis";
     case NoiseModelKind::kNees: return "nees";
     case NoiseModelKind::kInflate: return "inflate";
-    case NoiseModelKind::kInflateWideGate: return "inflate_wide_gate";
+    case NoiseModelKind::kInflateKeptGate: return "inflate_kept_gate";
   }
   return "?";
 }
 
 NoiseModelKind parse_noise_model(const std::string& text, const std::string& option) {
   for (auto k : {NoiseModelKind::kWhite, NoiseModelKind::kWindow, NoiseModelKind::kNis, NoiseModelKind::kNees,
-                 NoiseModelKind::kInflate, NoiseModelKind::kInflateWideGate}) {
+                 NoiseModelKind::kInflate, NoiseModelKind::kInflateKeptGate}) {
     if (text == to_string(k)) return k;
   }
-  throw std::invalid_argument(option + ": expected white, window, nis, nees, inflate or inflate_wide_gate, got '" + text + "'");
+  throw std::invalid_argument(option + ": expected white, window, nis, nees, inflate or inflate_kept_gate, got '" +
+                              text + "'");
 }
 
 namespace {
@@ -391,12 +392,12 @@ NoiseModel fit_noise_model(const Dataset& dataset, const TimeWindow& window, Noi
       break;
     }
     case NoiseModelKind::kInflate:
-    case NoiseModelKind::kInflateWideGate: {
+    case NoiseModelKind::kInflateKeptGate: {
       o.noise = m.noise;
       ScaleFitOptions f = fit;
       f.target = FitTarget::kNees;
       f.measurements = true;
-      f.keep_gate = kind == NoiseModelKind::kInflate;
+      f.keep_gate = kind == NoiseModelKind::kInflateKeptGate;
       m.fit = fit_noise_scale(mrclam_run_input(dataset, o), f);
       m.scale = m.fit.scale;
       m.noise.odometry = scaled(m.noise.odometry, m.scale);

@@ -132,13 +132,15 @@ ScaleFit fit_scale(const std::function<Consistency(double)>& run, const ScaleFit
 ///           readings equals its target (no ground truth needed for the fit);
 ///   nees:   the same with the mean pose NEES (target 3);
 ///   inflate: every sigma of the white model, odometry, range and bearing alike, times c fitted so that the mean pose
-///           NEES is 3: a covariance inflation. The gate keeps its decisions (gate_probability_kept), so the estimates
-///           stay those of the white model (but for the initial covariance, not inflated) and only P changes;
-///   inflate_wide_gate: the same with the gate probability unchanged (the gate c times wider in sigmas).
+///           NEES is 3: a covariance inflation for the time-correlated errors. The gate probability is unchanged, so
+///           in sigmas of the white model the gate is c times wider (it rejects far fewer readings);
+///   inflate_kept_gate: the same, with the gate probability lowered so that it keeps the white model's decisions
+///           (gate_probability_kept): then the estimates stay those of the white model (but for the initial
+///           covariance, not inflated) and only P changes.
 /// Range and bearing sigmas are those of the white estimate in every model but inflate.
-enum class NoiseModelKind { kWhite, kWindow, kNis, kNees, kInflate, kInflateWideGate };
+enum class NoiseModelKind { kWhite, kWindow, kNis, kNees, kInflate, kInflateKeptGate };
 const char* to_string(NoiseModelKind kind);
-/// "white", "window", "nis", "nees", "inflate" or "inflate_wide_gate"; throws std::invalid_argument naming `option`.
+/// "white", "window", "nis", "nees", "inflate" or "inflate_kept_gate"; throws std::invalid_argument naming `option`.
 NoiseModelKind parse_noise_model(const std::string& text, const std::string& option);
 
 struct NoiseModel {
@@ -150,7 +152,7 @@ struct NoiseModel {
   ScaleFit fit;             ///< nis, nees, inflate: the search
   std::vector<std::pair<double, double>> nis_by_window;  ///< window: (W, centralized mean NIS)
   double nis_target = 0.0;  ///< window: the NIS target
-  double gate_probability = 0.0;  ///< the gate the replay must use with this model (inflate: kept; else as given)
+  double gate_probability = 0.0;  ///< the gate the replay must use with this model (inflate_kept_gate: lowered)
   std::string method;       ///< one paragraph for the config's provenance
 };
 
