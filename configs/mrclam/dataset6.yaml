@@ -2,8 +2,8 @@
 # (method: common/datasets/include/coopnav/datasets/mrclam_noise.hpp; schema: mrclam_config.hpp).
 dataset: MRCLAM_Dataset6
 provenance:
-  command: "coopnav-mrclam-noise --data ../../shared/data/mrclam/MRCLAM_Dataset6 --out configs/mrclam/dataset6.yaml"
-  date: "2026-12-22T13:57:22Z"
+  command: "coopnav-mrclam-noise --data ../../shared/data/mrclam/MRCLAM_Dataset6 --models pink"
+  date: "2026-12-22T14:01:34Z"
   window: {start: 0, end: 900}   # s from the time origin 1248444175.103 (Unix s)
   model: inflate   # noise_fit.hpp
   fit_window: {start: 15.94, end: 771.86}   # s: the replay window of the fit's runs (where every robot has odometry and truth)

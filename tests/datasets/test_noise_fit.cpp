@@ -27,8 +27,8 @@ using namespace coopnav::datasets;
 
 namespace {
 
-// Three unicycles measuring each other (range-bearing) and two known landmarks, every 2 s (robots) and 3 s (landmarks): the readings
-// are sparse enough that the odometry noise shapes S between them. Values are our choice.
+// Three unicycles measuring each other (range-bearing) and two known landmarks, every 2 s (robots) and 3 s
+// (landmarks): the readings are sparse enough that the odometry noise shapes S between them. Values are our choice.
 const char* kScenario = R"(
 name: noise_fit
 seed: 17
@@ -211,7 +211,8 @@ TEST(NoiseFit, FittedInflationRecoversACommonNoiseFactorInTheSimulator) {
       const ScaleFit f = fit_noise_scale(in, o);
       EXPECT_TRUE(f.bracketed);
       EXPECT_NEAR(f.scale / k, 1.0, 0.15) << "c = " << f.scale << " after " << f.evaluations.size() << " runs";
-      std::printf("%s k = %g (Q and R): c = %.4f after %zu runs\n", to_string(target), k, f.scale, f.evaluations.size());
+      std::printf("%s k = %g (Q and R): c = %.4f after %zu runs\n", to_string(target), k, f.scale,
+                  f.evaluations.size());
       // Q only cannot do it when the readings are too: the same search on Q alone lands elsewhere.
       o.measurements = false;
       const ScaleFit q_only = fit_noise_scale(in, o);

@@ -123,7 +123,9 @@ Consistency centralized_consistency(const data::RunInput& input) {
   const bool with_truth = !input.truth.empty();
   Consistency c;
   if (with_truth) {  // step 0 counted, as in the tables (RobotTrack estimates start at step 0)
-    for (std::size_t i = 0; i < ids.size(); ++i) metrics[i].add(input.truth.at(ids[i]).at(0), ekf.x(ids[i]), ekf.P(ids[i]));
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      metrics[i].add(input.truth.at(ids[i]).at(0), ekf.x(ids[i]), ekf.P(ids[i]));
+    }
   }
   double sum = 0.0, sum_l = 0.0, sum_r = 0.0;
   int dim = -1;
@@ -223,7 +225,8 @@ ScaleFit fit_scale(const std::function<Consistency(double)>& run, const ScaleFit
     const double s = statistic(k, o.target);
     if (fit.target == 0.0) fit.target = o.target == FitTarget::kNis ? k.nis_target : 3.0;
     if (!(s > 0.0) || !std::isfinite(s)) {
-      throw std::runtime_error(std::string("fit_scale: the ") + to_string(o.target) + " is not a positive number at c = " +
+      throw std::runtime_error(std::string("fit_scale: the ") + to_string(o.target) +
+                               " is not a positive number at c = " +
                                fmt(c) + (o.target == FitTarget::kNees ? " (is there ground truth?)" : ""));
     }
     fit.evaluations.emplace_back(c, s);
@@ -368,7 +371,9 @@ NoiseModel fit_noise_model(const Dataset& dataset, const TimeWindow& window, Noi
         }
       }
       m.method = "odometry: as below at the averaging window W = " + g(m.window_s) + " s, chosen among {";
-      for (std::size_t i = 0; i < estimation.windows.size(); ++i) m.method += (i ? ", " : "") + g(estimation.windows[i]);
+      for (std::size_t i = 0; i < estimation.windows.size(); ++i) {
+        m.method += (i ? ", " : "") + g(estimation.windows[i]);
+      }
       m.method += "} s as the one whose centralized-EKF mean NIS of accepted readings over the window is nearest " +
                   g(m.nis_target) + " (the chi2_2 mean truncated at the gate); " + white + rb + ".";
       break;
@@ -404,7 +409,8 @@ NoiseModel fit_noise_model(const Dataset& dataset, const TimeWindow& window, Noi
       m.noise.range_sigma *= m.scale;
       m.noise.bearing_sigma *= m.scale;
       m.method = white + rb + "; then every sigma (odometry, range, bearing) times c = " + g(m.scale) +
-                 ", fitted so that the centralized EKF's mean pose NEES (3 dof, against ground truth) over the window " +
+                 ", fitted so that the centralized EKF's mean pose NEES (3 dof, against ground truth) over the " +
+                 "window " +
                  "equals " + g(m.fit.target) + (m.fit.bracketed ? "" : " [not reached inside the search bracket]") +
                  ": a covariance inflation for the time-correlated errors of odometry and readings" +
                  (f.keep_gate ? "; the gate probability lowered so that its chi2_2 threshold is divided by c^2 "

@@ -18,6 +18,10 @@
 //   * NEES (needs ground truth): the mean over robots and steps of e^T P^-1 e of the pose (3 dof): target 3.
 // Both statistics fall as c grows (a larger Q, a larger S and P), so c is found by a bracketing root search on
 // log c (Illinois variant of regula falsi, on log statistic - log target), each evaluation one run of the EKF.
+// The same search with R scaled by c^2 as well (ScaleFitOptions::measurements) is a covariance inflation: on
+// MRCLAM dataset 6 the NIS of the white model is already below its target while the pose NEES is 20-35, so no Q
+// alone fits and the model chosen by the held-out figures (NoiseModelKind::kInflate, README "Train / test") inflates
+// Q and R together to pose NEES 3.
 #pragma once
 
 #include <functional>
@@ -157,8 +161,8 @@ struct NoiseModel {
 };
 
 /// Estimates the noise on `window` of the data only (noise report, and every run of the fit on the replay of that
-/// window, clipped to the replay's default window, with `replay`'s other options) and builds the model of `kind`. The odometry sigmas' constant parts are
-/// floored at 1e-3 (Q positive definite at rest).
+/// window, clipped to the replay's default window, with `replay`'s other options) and builds the model of `kind`.
+/// The odometry sigmas' constant parts are floored at 1e-3 (Q positive definite at rest).
 NoiseModel fit_noise_model(const Dataset& dataset, const TimeWindow& window, NoiseModelKind kind,
                            const MrclamOptions& replay, const NoiseEstimationOptions& estimation,
                            const ScaleFitOptions& fit = {});
