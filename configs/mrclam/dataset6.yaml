@@ -2,31 +2,33 @@
 # (method: common/datasets/include/coopnav/datasets/mrclam_noise.hpp; schema: mrclam_config.hpp).
 dataset: MRCLAM_Dataset6
 provenance:
-  command: "coopnav-mrclam-noise --data ../../shared/data/mrclam/MRCLAM_Dataset6 --models pink"
-  date: "2026-12-22T14:01:34Z"
+  command: "coopnav-mrclam-noise --data ../shared/data/mrclam/MRCLAM_Dataset6 --out configs/mrclam/dataset6.yaml"
+  date: "2026-12-22T14:12:01Z"
   window: {start: 0, end: 900}   # s from the time origin 1248444175.103 (Unix s)
   model: inflate   # noise_fit.hpp
   fit_window: {start: 15.94, end: 771.86}   # s: the replay window of the fit's runs (where every robot has odometry and truth)
   method: >-
-    odometry: time-averaged readings minus differentiated ground truth over windows of W = 1 s, robust sigma (1.4826 MAD) fitted as sqrt(abs^2 + (fraction |u|)^2) over bins of |u|, scaled to the white per-step sigma at dt = 0.02 s by sqrt(W/dt); range/bearing: residuals against ground truth (landmarks and robots), standard deviation of the inliers (within 5 robust sigma of the median); then every sigma (odometry, range, bearing) times c = 3.033, fitted so that the centralized EKF's mean pose NEES (3 dof, against ground truth) over the window equals 3: a covariance inflation for the time-correlated errors of odometry and readings; the gate probability unchanged.
+    odometry: time-averaged readings minus differentiated ground truth over windows of W = 1 s, robust sigma (1.4826 MAD) fitted as sqrt(abs^2 + (fraction |u|)^2) over bins of |u|, scaled to the white per-step sigma at dt = 0.02 s by sqrt(W/dt); range/bearing: residuals against ground truth (landmarks and robots), standard deviation of the inliers (within 5 robust sigma of the median); then every sigma (odometry, range, bearing) times c = 3.034, fitted so that the centralized EKF's mean pose NEES (3 dof, against ground truth) over the window equals 3: a covariance inflation for the time-correlated errors of odometry and readings; the gate probability unchanged.
 noise:
   odometry:
-    v_abs: 0.153722            # m/s
-    v_fraction: 0.92887
-    omega_abs_deg: 33.4068    # deg/s
-    omega_fraction: 2.95483
-  range: 0.475331               # m
-  bearing_deg: 1.9052
+    v_abs: 0.15378            # m/s
+    v_fraction: 0.929219
+    omega_abs_deg: 33.4194    # deg/s
+    omega_fraction: 2.95594
+  range: 0.47551               # m
+  bearing_deg: 1.90592
 replay:
   dt: 0.02
   with_landmarks: true
   robot_to_robot: true
+  compensate_observer_motion: true
+  odometry_delay_s: 0   # estimate_odometry_delay (mrclam_run.hpp)
   initial_sigma: {x: 0.02, y: 0.02, heading_deg: 1.0}
   gate: {enabled: true, probability: 0.997}
   ci: {weight: optimize, criterion: trace, relative_update: per_robot}
 estimates:   # what was measured (informational; odometry at W, in m/s and deg/s)
   odometry_window_s: 1
-  sigma_scale: 3.03325   # c of the model (1: as estimated at W)
+  sigma_scale: 3.03439   # c of the model (1: as estimated at W)
   odometry_windows: 4246
   v_error:
     n: 4246
@@ -79,9 +81,9 @@ estimates:   # what was measured (informational; odometry at W, in m/s and deg/s
   outlier_fraction_robots: 0.03414
   ignored_barcodes: 6
   scale_fit:   # (c, statistic) of every run of the centralized EKF in the search
-    - [0.25, 1170.78]
-    - [16, 0.18047]
-    - [4.22413, 1.55219]
-    - [3.18882, 2.71599]
-    - [2.93738, 3.19783]
-    - [3.03325, 3.00002]
+    - [0.25, 1006.69]
+    - [16, 0.18055]
+    - [4.12739, 1.62665]
+    - [3.16023, 2.76714]
+    - [2.95075, 3.17146]
+    - [3.03439, 3.00001]

@@ -17,7 +17,9 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <vector>
 
@@ -59,12 +61,19 @@ std::string figures_line(const AlgorithmFigures& f) {
 int run_validation(const Dataset& d, const NoiseEstimationOptions& o, const MrclamOptions& replay,
                    const std::string& train_text, const std::string& test_text,
                    const std::vector<std::string>& model_names, const std::vector<std::string>& algorithm_names,
-                   const std::string& baseline_path, const std::string& report_path) {
+                   const std::string& baseline_path, const std::string& report_path,
+                   const std::function<double(double, double)>& delay_on) {
   TimeSplit split = default_split(d, replay);
   const TimeWindow data{split.train.start, split.test.end};
   if (!train_text.empty()) split.train = parse_time_window(train_text, "--train");
   if (!test_text.empty()) split.test = parse_time_window(test_text, "--test");
   validate_split(split, data);
+  // The odometry delay, like the noise, from the training part only.
+  const double delay = delay_on(split.train.start, split.train.end);
+  NoiseEstimationOptions o_train = o;
+  o_train.odometry_delay = delay;
+  MrclamOptions replay_train = replay;
+  replay_train.odometry_delay = delay;
   std::vector<NoiseModelKind> kinds;
   for (const auto& m : model_names) kinds.push_back(parse_noise_model(m, "--models"));
   std::vector<coopnav::protocol::Algorithm> algorithms;
@@ -87,10 +96,11 @@ int run_validation(const Dataset& d, const NoiseEstimationOptions& o, const Mrcl
     AlgorithmFigures f;
   };
   std::vector<Summary> summary;
-  auto evaluate = [&](const std::string& name, const MrclamNoise& noise, double gate_probability) {
+  auto evaluate = [&](const std::string& name, const MrclamOptions& base, const MrclamNoise& noise,
+                      double gate_probability) {
     for (bool landmarks : {true, false}) {
       for (int part = 0; part < 2; ++part) {
-        MrclamOptions opt = options_for(replay, part == 0 ? split.train : split.test);
+        MrclamOptions opt = options_for(base, part == 0 ? split.train : split.test);
         opt.noise = noise;
         opt.gate.probability = gate_probability;
         opt.with_landmarks = landmarks;
@@ -110,12 +120,12 @@ int run_validation(const Dataset& d, const NoiseEstimationOptions& o, const Mrcl
   };
   if (!baseline_path.empty()) {
     const auto cfg = load_mrclam_config(baseline_path);
-    evaluate("baseline " + baseline_path + " (estimated on the whole run)", cfg.options.noise,
+    evaluate("baseline " + baseline_path + " (estimated on the whole run)", cfg.options, cfg.options.noise,
              cfg.options.gate.probability);
   }
   for (NoiseModelKind k : kinds) {
     const auto t0 = std::chrono::steady_clock::now();
-    const NoiseModel m = fit_noise_model(d, split.train, k, replay, o);
+    const NoiseModel m = fit_noise_model(d, split.train, k, replay_train, o_train);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::ostringstream h;
     h << "### model " << to_string(k) << " (fitted on the training part in " << g(wall, 3) << " s): sigma_v = sqrt("
@@ -137,7 +147,8 @@ int run_validation(const Dataset& d, const NoiseEstimationOptions& o, const Mrcl
     h << "\n\n";
     std::printf("%s", h.str().c_str());
     md << h.str();
-    evaluate(std::string("model ") + to_string(k), m.noise, m.gate_probability);
+    evaluate(std::string("model ") + to_string(k) + ", odometry delay " + g(delay) + " s", replay_train, m.noise,
+             m.gate_probability);
   }
   std::ostringstream s;
   s << "### summary (worst robot per cell)\n\n| model | readings | part | algorithm | figures |\n|---|---|---|---|---|\n";
@@ -173,6 +184,11 @@ int main(int argc, char** argv) {
   app.add_option("--outlier-k", o.outlier_k, "outliers: beyond this many robust sigmas")->capture_default_str();
   app.add_option("--gate", gate_probability, "chi-square gate probability written to the config")->capture_default_str();
   std::string model_name = "inflate", train_text, test_text, report_path, baseline_path;
+  std::string delay_text = "0";  // 'auto' measured worse on the held-out half with inflate (README, Train / test)
+  app.add_option("--odometry-delay", delay_text,
+                 "s from an odometry stamp to the motion it commands: a number, or 'auto' (estimated from the ground "
+                 "truth of the fit window, the training part with --validate)")
+      ->capture_default_str();
   std::vector<std::string> model_names{"white", "window", "nis", "nees", "inflate_kept_gate", "inflate"};
   std::vector<std::string> algorithm_names{"dead_reckoning", "centralized", "imdcl", "ci", "naive"};
   bool validate = false;
@@ -212,11 +228,35 @@ int main(int argc, char** argv) {
     MrclamOptions replay;  // the options the config writes (below)
     replay.gate.probability = gate_probability;
     replay.dt = o.dt;
+    std::optional<double> fixed_delay;  // empty: estimated on the fit window
+    if (delay_text != "auto") {
+      try {
+        std::size_t used = 0;
+        fixed_delay = std::stod(delay_text, &used);
+        if (used != delay_text.size() || !std::isfinite(*fixed_delay) || *fixed_delay < 0.0 || *fixed_delay > 5.0)
+          throw std::invalid_argument("");
+      } catch (const std::exception&) {
+        throw std::invalid_argument("--odometry-delay: expected 'auto' or a number of seconds in [0, 5], got '" +
+                                    delay_text + "'");
+      }
+    }
+    const auto delay_on = [&](double a, double b) {
+      if (fixed_delay) return *fixed_delay;
+      const auto e = estimate_odometry_delay(d, a, b);
+      std::printf("odometry delay estimated on %.2f .. %.2f s: %.2f s (omega error RMS %.2f deg/s, %.2f at 0 s; %ld "
+                  "windows)\n", a, b, e.delay, e.rms[static_cast<std::size_t>(std::lround(e.delay / 0.01))].second * kDeg,
+                  e.rms.front().second * kDeg, e.windows);
+      return e.delay;
+    };
     const NoiseModelKind kind = parse_noise_model(model_name, "--model");
     if (validate) {
       const int rc = run_validation(d, o, replay, train_text, test_text, model_names, algorithm_names, baseline_path,
-                                    report_path);
+                                    report_path, delay_on);
       if (rc != 0 || out_opt->count() == 0) return rc;
+    }
+    {
+      const NoiseReport whole = estimate_mrclam_noise(d, o);  // its window: where the data are
+      o.odometry_delay = replay.odometry_delay = delay_on(whole.start, whole.end);
     }
     const NoiseReport r = estimate_mrclam_noise(d, o);
     std::printf("window: %.3f .. %.3f s from the time origin %.3f (Unix s)\n\n", r.start, r.end, d.time_origin());
@@ -305,6 +345,8 @@ int main(int argc, char** argv) {
       << "  dt: " << g(o.dt) << "\n"
       << "  with_landmarks: true\n"
       << "  robot_to_robot: true\n"
+      << "  compensate_observer_motion: true\n"
+      << "  odometry_delay_s: " << g(replay.odometry_delay) << "   # estimate_odometry_delay (mrclam_run.hpp)\n"
       << "  initial_sigma: {x: 0.02, y: 0.02, heading_deg: 1.0}\n"
       << "  gate: {enabled: true, probability: " << g(model.gate_probability, 10) << "}"
       << (model.gate_probability != gate_probability

@@ -120,7 +120,8 @@ OdometryNoiseReport odometry_report(const std::vector<const RobotData*>& robots,
         const double thm = pa.z() + 0.5 * dth;
         const double v_gt = ((pb - pa).head<2>().dot(Eigen::Vector2d(std::cos(thm), std::sin(thm)))) / W;
         const double w_gt = dth / W;
-        const Eigen::Vector2d u = held_average(r->odometry, ta, tb);
+        // The commands that drive the motion over [ta, tb] were stamped odometry_delay earlier.
+        const Eigen::Vector2d u = held_average(r->odometry, ta - o.odometry_delay, tb - o.odometry_delay);
         ev->push_back({u.x() - v_gt, std::abs(u.x())});
         ew->push_back({u.y() - w_gt, std::abs(u.y())});
       }

@@ -42,6 +42,7 @@ struct NoiseEstimationOptions {
   double max_truth_gap = 0.1;      ///< s: skip windows / readings with a longer ground-truth gap
   double moving_v = 0.02;          ///< m/s: windows slower than this are left out of the v fraction
   double moving_omega = 0.05;      ///< rad/s: likewise for omega
+  double odometry_delay = 0.0;     ///< s: each odometry record is compared with the motion this long after its stamp
 };
 
 struct RobustStats {
