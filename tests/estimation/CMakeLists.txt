@@ -11,3 +11,7 @@ coopnav_add_gtest(NAME test_estimation_monte_carlo
   SOURCES test_monte_carlo.cpp
   LIBS coopnav_estimation coopnav_eval coopnav_sim coopnav_io
   LABELS estimation TIMEOUT 600)
+coopnav_add_gtest(NAME test_estimation_gate
+  SOURCES test_gate.cpp
+  LIBS coopnav_estimation
+  LABELS estimation TIMEOUT 60)

@@ -81,6 +81,9 @@ void CentralizedEkf::propagate(const OdometrySample& odometry) {
   P_.middleRows(b.offset, b.dim) = F * P_.middleRows(b.offset, b.dim);
   P_.middleCols(b.offset, b.dim) = P_.middleCols(b.offset, b.dim) * F.transpose();
   P_.block(b.offset, b.offset, b.dim, b.dim) += G * odometry.Q * G.transpose();  // (16b) G Q G^T
+  // Gate recovery (common.hpp): extra process noise on P^i only, as the agents of Algorithms 2/3 add it.
+  Eigen::MatrixXd Q_extra;
+  if (gate_.take_recovery_noise(b.id, b.dim, &Q_extra)) P_.block(b.offset, b.offset, b.dim, b.dim) += Q_extra;
 }
 
 void CentralizedEkf::propagate(const std::vector<OdometrySample>& odometry) {
@@ -111,7 +114,8 @@ bool CentralizedEkf::update(const MeasurementSample& measurement, const Measurem
   S = 0.5 * (S + S.transpose());
 
   const Whitened w = whiten(S, lin.r);
-  if (!gate_.accept(w.mahalanobis2, static_cast<int>(lin.r.size()))) {
+  const Eigen::MatrixXd& H_own = relative ? lin.Ht_a : lin.Ht_b;  // the observer's own Jacobian (up to sign)
+  if (!gate_.accept(OwnReading{S, lin.r, H_own, w.mahalanobis2}, ba.id, measurement.step, ba.clock.t)) {
     ++rejected_by_observer_[measurement.observer];
     return false;
   }

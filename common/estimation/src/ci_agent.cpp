@@ -28,7 +28,7 @@ std::optional<CiMessage> CiAgent::process(const MeasurementSample& measurement, 
   filter_.require_step(measurement.step);
   const Eigen::VectorXd& xa = filter_.x();
   const Eigen::MatrixXd& Pa = filter_.P();
-  Gate& gate = filter_.gate();
+  const Gate& gate = filter_.gate();
   CiMessage out;
   out.master = id();
   out.step = filter_.step();
@@ -39,7 +39,7 @@ std::optional<CiMessage> CiAgent::process(const MeasurementSample& measurement, 
     Eigen::MatrixXd S = lin.Ht_b * Pa * lin.Ht_b.transpose() + lin.R;
     S = 0.5 * (S + S.transpose());
     const Whitened w = whiten(S, lin.r);
-    if (!gate.accept(w.mahalanobis2, static_cast<int>(lin.r.size()))) return std::nullopt;
+    if (!filter_.gate_own(OwnReading{S, lin.r, lin.Ht_b, w.mahalanobis2})) return std::nullopt;
     const Eigen::MatrixXd Gamma = Pa * lin.Ht_b.transpose() * w.W;  // K = Gamma W^T
     filter_.correct(Gamma, w.r_bar);
     return std::nullopt;
@@ -69,7 +69,7 @@ std::optional<CiMessage> CiAgent::process(const MeasurementSample& measurement, 
     // Gate on the innovation covariance that ignores the (unknown) correlation.
     Eigen::MatrixXd S = lin.R + lin.Ht_a * Pa * lin.Ht_a.transpose() + lin.Ht_b * Pb * lin.Ht_b.transpose();
     S = 0.5 * (S + S.transpose());
-    if (!gate.accept(whiten(S, lin.r).mahalanobis2, static_cast<int>(lin.r.size()))) return std::nullopt;
+    if (!filter_.gate_own(OwnReading{S, lin.r, lin.Ht_a, whiten(S, lin.r).mahalanobis2})) return std::nullopt;
   }
   out.kind = CiKind::DirectUpdate;
   if (options_.relative_scheme == CiRelativeScheme::JointBound) {
@@ -109,6 +109,7 @@ bool CiAgent::apply(const CiMessage& message) {
   const Eigen::MatrixXd& P_own = filter_.P();
   Gate& gate = filter_.gate();
   if (gate.options().enabled) {
+    // Not one of this robot's own readings: no lockout bookkeeping (the observer's rule is about its readings).
     const Eigen::VectorXd d = filter_.motion().difference(x, x_own);
     if (!gate.accept(whiten(P + P_own, d).mahalanobis2, static_cast<int>(d.size()))) return false;
   }

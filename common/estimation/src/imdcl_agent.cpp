@@ -74,6 +74,7 @@ std::optional<UpdateMessage> ImdclAgent::make_update(const MeasurementSample& me
   const bool relative = models::is_relative(measurement.kind);
   std::optional<detail::MasterTerms> t;
   int b = a;
+  const detail::GateFn own_gate = [this](const OwnReading& z) { return filter_.gate_own(z); };
   if (relative) {
     b = measurement.target;
     if (!landmark) throw std::invalid_argument("ImdclAgent::make_update: relative measurement needs a landmark-message");
@@ -82,10 +83,10 @@ std::optional<UpdateMessage> ImdclAgent::make_update(const MeasurementSample& me
     }
     const Eigen::MatrixXd Pi_ab = Pi(a, b);  // Pi^a_ab
     t = detail::master_terms(measurement, model, filter_.x(), filter_.P(), filter_.Phi(), &landmark->x, &landmark->P,
-                             &landmark->Phi, &Pi_ab, filter_.gate());
+                             &landmark->Phi, &Pi_ab, own_gate);
   } else {
     t = detail::master_terms(measurement, model, filter_.x(), filter_.P(), filter_.Phi(), nullptr, nullptr, nullptr,
-                             nullptr, filter_.gate());
+                             nullptr, own_gate);
   }
   if (!t) return std::nullopt;
   // (25) update-message = (a, b, r_bar^a, Gamma_a, Gamma_b, Phi^bT H~_b^T S^-1/2, Phi^aT H~_a^T S^-1/2)

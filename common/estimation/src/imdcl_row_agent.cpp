@@ -64,6 +64,7 @@ std::optional<RowUpdateMessage> ImdclRowAgent::make_update(const MeasurementSamp
   int b = a;
   std::optional<detail::MasterTerms> t;
   std::map<int, const Eigen::MatrixXd*> pi_b;  // Pi^b_bj from the landmark-message
+  const detail::GateFn own_gate = [this](const OwnReading& z) { return filter_.gate_own(z); };
   if (relative) {
     b = measurement.target;
     if (!landmark) throw std::invalid_argument("ImdclRowAgent::make_update: relative measurement needs a landmark-message");
@@ -73,10 +74,10 @@ std::optional<RowUpdateMessage> ImdclRowAgent::make_update(const MeasurementSamp
     }
     for (std::size_t k = 0; k < landmark->pi_ids.size(); ++k) pi_b.emplace(landmark->pi_ids[k], &landmark->Pi[k]);
     t = detail::master_terms(measurement, model, filter_.x(), filter_.P(), filter_.Phi(), &landmark->x, &landmark->P,
-                             &landmark->Phi, &Pi(b), filter_.gate());  // (31a)-(31c)
+                             &landmark->Phi, &Pi(b), own_gate);  // (31a)-(31c)
   } else {
     t = detail::master_terms(measurement, model, filter_.x(), filter_.P(), filter_.Phi(), nullptr, nullptr, nullptr,
-                             nullptr, filter_.gate());
+                             nullptr, own_gate);
   }
   if (!t) return std::nullopt;
 

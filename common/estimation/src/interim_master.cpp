@@ -8,7 +8,7 @@ std::optional<MasterTerms> master_terms(const MeasurementSample& m, const Measur
                                         const Eigen::VectorXd& xa, const Eigen::MatrixXd& Pa,
                                         const Eigen::MatrixXd& Phia, const Eigen::VectorXd* xb,
                                         const Eigen::MatrixXd* Pb, const Eigen::MatrixXd* Phib,
-                                        const Eigen::MatrixXd* Pi_ab, Gate& gate) {
+                                        const Eigen::MatrixXd* Pi_ab, const GateFn& gate) {
   MasterTerms t;
   const bool relative = models::is_relative(m.kind);
   if (relative && (!xb || !Pb || !Phib || !Pi_ab)) {
@@ -25,7 +25,7 @@ std::optional<MasterTerms> master_terms(const MeasurementSample& m, const Measur
     Eigen::MatrixXd S = Hb * Pa * Hb.transpose() + t.lin.R;
     S = 0.5 * (S + S.transpose());
     t.w = whiten(S, t.lin.r);
-    if (!gate.accept(t.w.mahalanobis2, static_cast<int>(t.lin.r.size()))) return std::nullopt;
+    if (!gate(OwnReading{S, t.lin.r, Hb, t.w.mahalanobis2})) return std::nullopt;  // H~_b = dh/dx_a here
     t.A_b = Phia.transpose() * Hb.transpose() * t.w.W;
     t.A_a = Eigen::MatrixXd::Zero(Phia.cols(), t.lin.r.size());
     // (24c) with b = a and H~_a = 0: Gamma_a = Gamma_b = (Phi^a)^-1 P^a H~_b^T S^-1/2.
@@ -43,7 +43,7 @@ std::optional<MasterTerms> master_terms(const MeasurementSample& m, const Measur
                       HaPabHbT.transpose();
   S = 0.5 * (S + S.transpose());
   t.w = whiten(S, t.lin.r);
-  if (!gate.accept(t.w.mahalanobis2, static_cast<int>(t.lin.r.size()))) return std::nullopt;
+  if (!gate(OwnReading{S, t.lin.r, Ha, t.w.mahalanobis2})) return std::nullopt;  // H~_a = -dh/dx_a
 
   t.A_b = Phib->transpose() * Hb.transpose() * t.w.W;  // Phi^bT H~_b^T S^-1/2
   t.A_a = Phia.transpose() * Ha.transpose() * t.w.W;   // Phi^aT H~_a^T S^-1/2

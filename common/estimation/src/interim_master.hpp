@@ -3,12 +3,16 @@
 // A_b := Phi^bT H~_b^T S^-1/2 and A_a := Phi^aT H~_a^T S^-1/2 of (25)/(26)/(31d).
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <stdexcept>
 
 #include "coopnav/estimation/common.hpp"
 
 namespace coopnav::estimation::detail {
+
+/// The master's gate on its own reading: RobotFilter::gate_own (true: use it).
+using GateFn = std::function<bool(const OwnReading& reading)>;
 
 struct MasterTerms {
   Linearization lin;
@@ -25,7 +29,7 @@ std::optional<MasterTerms> master_terms(const MeasurementSample& m, const Measur
                                         const Eigen::VectorXd& xa, const Eigen::MatrixXd& Pa,
                                         const Eigen::MatrixXd& Phia, const Eigen::VectorXd* xb,
                                         const Eigen::MatrixXd* Pb, const Eigen::MatrixXd* Phib,
-                                        const Eigen::MatrixXd* Pi_ab, Gate& gate);
+                                        const Eigen::MatrixXd* Pi_ab, const GateFn& gate);
 
 /// (27c)/(33c) Pi -= G1 G2^T for the small blocks of one pair (n^j x n_z times n_z x n^l).
 /// Same arithmetic, in the same order, as Eigen's `Pi.noalias() -= G1 * G2.transpose()` for these sizes (its

@@ -39,7 +39,10 @@ const Eigen::VectorXd& NaiveCl::x(int id) const { return robot(id).x(); }
 const Eigen::MatrixXd& NaiveCl::P(int id) const { return robot(id).P(); }
 
 void NaiveCl::propagate(const OdometrySample& odometry) {
-  robot(odometry.robot).propagate(odometry);  // (16a), (16b)
+  RobotFilter& r = robot(odometry.robot);
+  r.propagate(odometry);  // (16a), (16b)
+  Eigen::MatrixXd Q_extra;  // gate recovery (common.hpp): the team's gate decides, the robot's P takes it
+  if (gate_.take_recovery_noise(r.id(), r.dim(), &Q_extra)) r.add_process_noise(Q_extra);
 }
 
 void NaiveCl::propagate(const std::vector<OdometrySample>& odometry) {
@@ -58,7 +61,8 @@ bool NaiveCl::update(const MeasurementSample& measurement, const MeasurementMode
   if (relative) S.noalias() += lin.Ht_a * ra.P() * lin.Ht_a.transpose();  // + H~_a P^a H~_a^T, P_ab := 0
   S = 0.5 * (S + S.transpose());
   const Whitened w = whiten(S, lin.r);
-  if (!gate_.accept(w.mahalanobis2, static_cast<int>(lin.r.size()))) return false;
+  const Eigen::MatrixXd& H_own = relative ? lin.Ht_a : lin.Ht_b;  // the observer's own Jacobian (up to sign)
+  if (!gate_.accept(OwnReading{S, lin.r, H_own, w.mahalanobis2}, ra.id(), measurement.step, ra.time())) return false;
 
   // K_i S K_i^T = Gamma_i Gamma_i^T, K_i r = Gamma_i r_bar with Gamma_i = (P^i H~^T) W (common.hpp).
   const Eigen::MatrixXd Gamma_b = rb.P() * lin.Ht_b.transpose() * w.W;  // K_b = P^b H~_b^T S^-1

@@ -29,6 +29,15 @@ void RobotFilter::propagate(const OdometrySample& odometry) {
   x_ = std::move(p.x);
   P_ = std::move(p.P);
   if (transition_ == Transition::Tracked) Phi_ = p.F * Phi_;  // (21)/(29) Phi^i(k+1) = F^i(k) Phi^i(k)
+  // Gate recovery (common.hpp): independent extra noise on P^i only; Phi and Pi stay, exactly as (16b)'s Q.
+  Eigen::MatrixXd Q_extra;
+  if (gate_.take_recovery_noise(id_, dim(), &Q_extra)) add_process_noise(Q_extra);
+}
+
+void RobotFilter::add_process_noise(const Eigen::MatrixXd& Q_extra) { P_ += Q_extra; }
+
+bool RobotFilter::gate_own(const OwnReading& reading) {
+  return gate_.accept(reading, id_, clock_.step, clock_.t);
 }
 
 LandmarkMessage RobotFilter::landmark_message(int master) const {

@@ -46,6 +46,8 @@ public:
   const Eigen::VectorXd& joint_x() const { return x_; }
   const Eigen::MatrixXd& joint_P() const { return P_; }
   long gate_rejections() const { return gate_.rejections(); }
+  /// Per-observer counts, lockout stretches and recovery events (common.hpp).
+  const Gate& gate() const { return gate_; }
   /// Gate rejections by the measuring robot (the observer), for per-robot summaries.
   const std::map<int, long>& gate_rejections_by_observer() const { return rejected_by_observer_; }
 

@@ -65,6 +65,8 @@ public:
   const Eigen::VectorXd& x() const { return filter_.x(); }
   const Eigen::MatrixXd& P() const { return filter_.P(); }
   long gate_rejections() const { return filter_.gate().rejections(); }
+  /// This robot's own readings: counts, lockout stretches, recovery events (common.hpp).
+  const Gate& gate() const { return filter_.gate(); }
   double last_omega() const { return last_omega_; }
 
   /// Doubles held (x, P) x 8: O(1).

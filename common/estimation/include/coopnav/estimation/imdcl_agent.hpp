@@ -71,6 +71,8 @@ public:
   Eigen::MatrixXd cross_covariance(int j, const Eigen::MatrixXd& Phi_j, int l, const Eigen::MatrixXd& Phi_l) const;
   std::vector<int> team() const;
   long gate_rejections() const { return filter_.gate().rejections(); }
+  /// This robot's own readings: counts, lockout stretches, recovery events (common.hpp).
+  const Gate& gate() const { return filter_.gate(); }
 
   /// Doubles held (x, P, Phi, every Pi) x 8 bytes: O(N^2).
   std::size_t storage_bytes() const;

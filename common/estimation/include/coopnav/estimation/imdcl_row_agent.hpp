@@ -48,6 +48,8 @@ public:
   const Eigen::MatrixXd& Pi(int j) const;
   std::vector<int> team() const;
   long gate_rejections() const { return filter_.gate().rejections(); }
+  /// This robot's own readings: counts, lockout stretches, recovery events (common.hpp).
+  const Gate& gate() const { return filter_.gate(); }
 
   /// Doubles held (x, P, Phi, Pi^i_ij) x 8 bytes: O(N).
   std::size_t storage_bytes() const;

@@ -32,6 +32,7 @@ public:
   const Eigen::VectorXd& x(int id) const;
   const Eigen::MatrixXd& P(int id) const;
   long gate_rejections() const { return gate_.rejections(); }
+  const Gate& gate() const { return gate_; }
 
 private:
   RobotFilter& robot(int id);

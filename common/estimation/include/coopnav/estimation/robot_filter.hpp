@@ -6,7 +6,7 @@
 //    optionally Phi^i, the transition matrix of the decoupling (Phi^i(k) = F^i(k-1) ... F^i(0), (20)/(28)):
 //    kept by the IMDCL agents, not by dead reckoning, the naive CL or CI, which need none;
 //  * propagate:    (16a) x^- = f(x^+, u), (16b) P^- = F P^+ F^T + G Q G^T, and if Phi is kept Phi <- F Phi
-//                  ((21) of Algorithm 2, (29) of Algorithm 3);
+//                  ((21) of Algorithm 2, (29) of Algorithm 3); plus the gate's recovery noise on P when due;
 //  * landmark_message: the fields (x^b-, Phi^b, P^b-) every landmark-message carries ((23); (30) adds the Pi row,
 //                  the CI baseline sends Phi empty);
 //  * correct:      x += Gamma r_bar, P -= Gamma Gamma^T: an EKF update in the square-root form of common.hpp
@@ -46,6 +46,10 @@ public:
   void correct(const Eigen::MatrixXd& Gamma, const Eigen::VectorXd& r_bar);
   /// (27a)/(33a) x += Phi (Gamma_i r_bar), (27b)/(33b) P -= (Phi Gamma_i)(Phi Gamma_i)^T. Needs Phi.
   void correct_decoupled(const Eigen::MatrixXd& Gamma_i, const Eigen::VectorXd& r_bar);
+  /// P += Q_extra: process noise independent of everything else (the gate's recovery noise, common.hpp).
+  void add_process_noise(const Eigen::MatrixXd& Q_extra);
+  /// The gate on one of this robot's own readings (as observer), with the lockout bookkeeping (common.hpp).
+  bool gate_own(const OwnReading& reading);
   /// Replaces the estimate (CI fusion, adopting the master's update). Phi and the clock are unchanged.
   void set_estimate(Eigen::VectorXd x, Eigen::MatrixXd P);
 
