@@ -13,6 +13,7 @@
 #include "coopnav/process/latency_log.hpp"
 #include "coopnav/process/process.hpp"
 #include "coopnav/process/team_source.hpp"
+#include "coopnav/protocol/gate_report.hpp"
 #include "coopnav/protocol/algorithm.hpp"
 #include "coopnav/protocol/team_runner.hpp"
 #include "result_files.hpp"
@@ -284,6 +285,7 @@ int main(int argc, char** argv) {
     t["rejected_messages"] = validator.rejected_total();
     t["rejections"] = validator.rejections();
     t["gate_rejections"] = node->gate_rejections();
+    t["gate_by_observer"] = protocol::gate_stats_json(node->gate_stats());  // this robot's own readings
     t["lost_peers"] = std::vector<int>(monitor.lost().begin(), monitor.lost().end());
     t["incarnation"] = team.incarnation;
     t["resumed_from_step"] = resumed ? resumed->step : -1;

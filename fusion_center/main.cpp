@@ -10,6 +10,7 @@
 #include "coopnav/io/results.hpp"
 #include "coopnav/process/team_source.hpp"
 #include "coopnav/process/process.hpp"
+#include "coopnav/protocol/gate_report.hpp"
 #include "coopnav/protocol/algorithm.hpp"
 #include "coopnav/protocol/fusion_center_node.hpp"
 #include "coopnav/protocol/team_runner.hpp"
@@ -90,6 +91,7 @@ int main(int argc, char** argv) {
                             {{"messages", s.total_received().messages}, {"bytes", s.total_received().bytes}}},
                            {"rejected_messages", validator.rejected_total()},
                            {"gate_rejections", center.gate_rejections()},
+                           {"gate_by_observer", protocol::gate_stats_json(center.gate_stats())},
                            {"gate_rejections_by_observer",
                             planar ? gate_by_observer(planar->filter()) : nlohmann::json::object()},
                            {"peak_rss_mb", process::peak_rss_mb()},

@@ -189,3 +189,40 @@ TEST(ProtocolSlotTrace, EveryAgentReportsEverySlotOnceAndInOrder) {
   for (const auto& [id, got] : applied) EXPECT_EQ(got, expected_applied) << "agent " << id;
   EXPECT_EQ(applied.size(), members.size());
 }
+
+// The scenario's algorithm_options.gate.recovery reaches the team (and CI's copy of the gate); bad values are
+// errors naming the key.
+TEST(TeamRunner, GateRecoveryOptionsFromTheScenario) {
+  protocol::TeamConfig t;
+  protocol::apply_algorithm_options(nlohmann::json::parse(R"({"gate": {"enabled": true, "probability": 0.99,
+      "recovery": {"enabled": true, "after_s": 2, "min_rejections": 4, "position_sigma_max": 0.5,
+                   "heading_sigma_max_deg": 30}}})"),
+                                    t);
+  EXPECT_TRUE(t.gate.recovery.enabled);
+  EXPECT_DOUBLE_EQ(t.gate.recovery.after_s, 2.0);
+  EXPECT_EQ(t.gate.recovery.min_rejections, 4);
+  EXPECT_DOUBLE_EQ(t.gate.recovery.position_sigma_max, 0.5);
+  EXPECT_NEAR(t.gate.recovery.heading_sigma_max, M_PI / 6, 1e-15);
+  EXPECT_TRUE(t.ci.gate.recovery.enabled);
+  EXPECT_DOUBLE_EQ(t.ci.gate.recovery.after_s, 2.0);
+  const std::pair<const char*, const char*> bad[] = {
+      {R"({"after_s": -1})", "algorithm_options.gate.recovery.after_s"},
+      {R"({"after_s": 0})", "algorithm_options.gate.recovery.after_s"},
+      {R"({"after_s": "soon"})", "algorithm_options.gate.recovery.after_s"},
+      {R"({"min_rejections": 1.5})", "algorithm_options.gate.recovery.min_rejections"},
+      {R"({"position_sigma_max": -0.1})", "algorithm_options.gate.recovery.position_sigma_max"},
+      {R"({"heading_sigma_max_deg": null})", "algorithm_options.gate.recovery.heading_sigma_max_deg"},
+      {R"({"enabled": "yes"})", "algorithm_options.gate.recovery.enabled"},
+      {R"({"after": 5})", "algorithm_options.gate.recovery.after: unknown key"},
+  };
+  for (const auto& [recovery, key] : bad) {
+    protocol::TeamConfig u;
+    try {
+      protocol::apply_algorithm_options(
+          nlohmann::json::parse(std::string(R"({"gate": {"enabled": true, "recovery": )") + recovery + "}}"), u);
+      ADD_FAILURE() << recovery << ": no error";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  }
+}

@@ -27,6 +27,7 @@
 #include "coopnav/process/launcher.hpp"
 #include "coopnav/process/process.hpp"
 #include "coopnav/process/team_source.hpp"
+#include "coopnav/protocol/gate_report.hpp"
 #include "coopnav/protocol/algorithm.hpp"
 #include "coopnav/sim/simulator.hpp"
 #include "coopnav/transport/dds_bus.hpp"
@@ -222,6 +223,28 @@ nlohmann::json compare_runs(const std::filesystem::path& dir, const nlohmann::js
   return out;
 }
 
+/// How many readings each rule rejected, by reason: the replay's (datasets::MrclamReplayStats: the reader's
+/// unknown barcodes, subjects outside the run, a disabled kind, outside the window, a duplicate in a step) and the
+/// chi-square gate's per robot.
+nlohmann::json rejected_readings_json(const datasets::MrclamReplayStats& s, const protocol::GateStatsByRobot& gate) {
+  nlohmann::json j;
+  j["unknown_barcode"] = s.ignored_barcodes;
+  j["subject_outside_run"] = s.unknown_target;
+  j["landmarks_disabled"] = s.landmarks_disabled;
+  j["robot_readings_disabled"] = s.robots_disabled;
+  j["outside_window"] = s.outside_window;
+  j["duplicate_in_step"] = s.duplicates;
+  long gated = 0;
+  nlohmann::json by_robot = nlohmann::json::object();
+  for (const auto& [id, g] : gate) {
+    by_robot[std::to_string(id)] = g.rejected;
+    gated += g.rejected;
+  }
+  j["chi_square_gate"] = {{"total", gated}, {"by_robot", by_robot}};
+  j["used"] = {{"landmark_readings", s.landmark_measurements}, {"robot_readings", s.robot_measurements}};
+  return j;
+}
+
 /// Runs one algorithm (by name or alias); returns its summary (also written to DIR/summary.json), which, like
 /// the processes, names it by its canonical name.
 nlohmann::json run_one(const RunOptions& o, const std::string& requested, const std::filesystem::path& dir) {
@@ -358,6 +381,20 @@ nlohmann::json run_one(const RunOptions& o, const std::string& requested, const 
     }
     if (gated >= 0) summary["gate_rejections_by_robot"][key] = gated;
   }
+  // The gate per robot as observer, with the lockout stretches and recovery events (protocol/gate_report.hpp):
+  // from the fusion center (centralized), else from each agent's own gate.
+  protocol::GateStatsByRobot gate;
+  if (center_traffic.is_object() && center_traffic.contains("gate_by_observer")) {
+    protocol::merge_gate_stats(gate, protocol::gate_stats_from_json(center_traffic["gate_by_observer"]));
+  }
+  for (int id : source.robot_ids()) {
+    const auto key = "agent_" + std::to_string(id);
+    if (summary["traffic"].contains(key) && summary["traffic"][key].contains("gate_by_observer")) {
+      protocol::merge_gate_stats(gate, protocol::gate_stats_from_json(summary["traffic"][key]["gate_by_observer"]));
+    }
+  }
+  summary["gate_by_robot"] = protocol::gate_stats_json(gate);
+  if (source.mrclam_stats) summary["rejected_readings"] = rejected_readings_json(*source.mrclam_stats, gate);
   if (agents > 0) {
     summary["traffic_per_agent"] = {{"messages", msgs / agents},
                                     {"bytes", bytes / agents},
@@ -408,9 +445,10 @@ nlohmann::json run_one(const RunOptions& o, const std::string& requested, const 
 void print_comparison(const std::vector<nlohmann::json>& summaries) {
   // NEES per step inside the chi-square(3) 95 % interval: the single-run consistency figure (the
   // time-averaged NEES of one run has bounds too tight to mean much, its steps being correlated).
-  std::printf("\n%-13s %5s %11s %14s %8s %13s %6s %11s %12s %8s\n", "algorithm", "robot", "pos RMSE m",
-              "head RMSE deg", "ANEES", "NEES in 95%", "gated", "msgs/agent", "bytes/agent", "wall s");
-  std::printf("%s\n", std::string(111, '-').c_str());
+  // recov: gate recovery events; lock s: longest stretch with all of the robot's readings rejected.
+  std::printf("\n%-13s %5s %11s %14s %8s %13s %6s %5s %7s %11s %12s %8s\n", "algorithm", "robot", "pos RMSE m",
+              "head RMSE deg", "ANEES", "NEES in 95%", "gated", "recov", "lock s", "msgs/agent", "bytes/agent", "wall s");
+  std::printf("%s\n", std::string(125, '-').c_str());
   for (const auto& s : summaries) {
     if (!s.contains("metrics")) {
       std::printf("%-13s (failed)\n", s.value("algorithm", "?").c_str());
@@ -424,11 +462,29 @@ void print_comparison(const std::vector<nlohmann::json>& summaries) {
         bytes = s["traffic"][key]["sent_total"]["bytes"].get<double>();
       }
       const long gated = s.contains("gate_rejections_by_robot") ? s["gate_rejections_by_robot"].value(id, 0L) : 0L;
-      std::printf("%-13s %5s %11.3f %14.3f %8.2f %12.1f%% %6ld %11.0f %12.0f %8.2f\n",
+      long recoveries = 0;
+      double locked = 0.0;
+      if (s.contains("gate_by_robot") && s["gate_by_robot"].contains(id)) {
+        recoveries = s["gate_by_robot"][id].value("recovery_events", 0L);
+        locked = s["gate_by_robot"][id].value("longest_lockout_s", 0.0);
+      }
+      std::printf("%-13s %5s %11.3f %14.3f %8.2f %12.1f%% %6ld %5ld %7.2f %11.0f %12.0f %8.2f\n",
                   s["algorithm"].get<std::string>().c_str(), id.c_str(), m["position_rmse_m"].get<double>(),
                   m["heading_rmse_deg"].get<double>(), m["anees"].get<double>(),
-                  100.0 * m["nees_inside_fraction"].get<double>(), gated, msgs, bytes, s["wall_time_s"].get<double>());
+                  100.0 * m["nees_inside_fraction"].get<double>(), gated, recoveries, locked, msgs, bytes,
+                  s["wall_time_s"].get<double>());
     }
+  }
+  // A dataset replay: the readings each rule rejected before the filters saw them (the same for every algorithm).
+  for (const auto& s : summaries) {
+    if (!s.contains("rejected_readings")) continue;
+    const auto& r = s["rejected_readings"];
+    std::printf("\nreadings rejected: unknown barcode %ld, subject outside the run %ld, landmarks disabled %ld, robot "
+                "readings disabled %ld, outside the window %ld, duplicate in a step %ld (used: %ld landmark + %ld robot)\n",
+                r.value("unknown_barcode", 0L), r.value("subject_outside_run", 0L), r.value("landmarks_disabled", 0L),
+                r.value("robot_readings_disabled", 0L), r.value("outside_window", 0L), r.value("duplicate_in_step", 0L),
+                r["used"].value("landmark_readings", 0L), r["used"].value("robot_readings", 0L));
+    break;
   }
   std::printf("\n");
   std::fflush(stdout);

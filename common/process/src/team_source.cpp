@@ -126,7 +126,9 @@ TeamSource load_team_source(const SourceOptions& o, std::optional<int> only_robo
   if (o.no_landmarks) cfg.options.with_landmarks = false;
   const auto data = datasets::read_mrclam(o.dataset);
   src.name = std::filesystem::path(o.dataset).filename().string() + (cfg.options.with_landmarks ? "" : "_robots_only");
-  src.input = datasets::mrclam_run_input(data, cfg.options);
+  datasets::MrclamReplayStats stats;
+  src.input = datasets::mrclam_run_input(data, cfg.options, &stats);
+  src.mrclam_stats = stats;
   if (only_robot) {
     const auto ids = src.robot_ids();
     if (std::find(ids.begin(), ids.end(), *only_robot) == ids.end()) {

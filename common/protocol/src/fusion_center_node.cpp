@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "coopnav/models/measurement_models.hpp"
+#include "coopnav/protocol/gate_report.hpp"
 #include "coopnav/protocol/algorithm.hpp"
 #include "coopnav/protocol/fusion_center_node.hpp"
 #include "coopnav/protocol/convert.hpp"
@@ -86,6 +87,7 @@ void FusionCenterNode::advance() {
       }
     }
     ekf_.propagate(u);
+    log_recovery_events(ekf_.gate(), recoveries_logged_, "fusion center");
     std::sort(z.begin(), z.end(), models::canonical_less);
     ekf_.update(std::move(z));
     step_ = k;

@@ -17,6 +17,7 @@
 
 #include "coopnav/estimation/messages.hpp"
 #include "coopnav/models/measurement_models.hpp"
+#include "coopnav/protocol/gate_report.hpp"
 #include "coopnav/protocol/agent_node.hpp"
 #include "coopnav/protocol/convert.hpp"
 #include "coopnav/protocol/membership.hpp"
@@ -123,6 +124,7 @@ public:
     }
     std::sort(measurements.begin(), measurements.end(), models::canonical_less);
     estimator_.propagate(odometry);  // (21)/(29): no message
+    log_recovery_events(estimator_.gate(), recoveries_logged_, "agent " + std::to_string(id_));
     step_ = odometry.step;
     t_ = odometry.t;
     validator_.set_current_step(step_);
@@ -228,6 +230,7 @@ public:
   StepEstimate estimate() const override { return {step_, t_, estimator_.x(), estimator_.P()}; }
 
   long gate_rejections() const override { return estimator_.gate_rejections(); }
+  GateStatsByRobot gate_stats() const override { return estimator_.gate().by_observer(); }
 
   void peer_lost(int id) override {
     if (!members_.is_live(id) || id == id_ || members_.suspected(id)) return;
@@ -902,6 +905,7 @@ private:
   std::shared_ptr<const models::MotionModel> motion_;
   TeamConfig team_;
   typename Traits::Estimator estimator_;
+  std::size_t recoveries_logged_ = 0;  ///< gate recovery events of estimator_ already logged
   StampedPublisher out_;
   transport::MessageValidator& validator_;
   long step_;

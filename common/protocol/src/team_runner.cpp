@@ -1,9 +1,11 @@
 #include "coopnav/protocol/team_runner.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "coopnav/estimation/naive_cl.hpp"
+#include "coopnav/protocol/gate_report.hpp"
 #include "coopnav/transport/inprocess_bus.hpp"
 
 namespace coopnav::protocol {
@@ -29,6 +31,45 @@ void apply_algorithm_options(const nlohmann::json& o, TeamConfig& t) {
       const auto& g = o.at("gate");
       t.gate.enabled = g.value("enabled", false);
       t.gate.probability = json_number(g, "probability", t.gate.probability);
+      if (g.contains("recovery")) {
+        // The rule that keeps the gate from locking a robot out (estimation/common.hpp, GateRecoveryOptions).
+        const auto& r = g.at("recovery");
+        if (!r.is_object()) throw std::invalid_argument("algorithm_options.gate.recovery: expected a mapping");
+        auto& rec = t.gate.recovery;
+        // A finite number >= min (> min if open); the error names the key as the scenario spells it.
+        const auto number = [&](const char* key, double fallback, double min, bool open) {
+          if (!r.contains(key)) return fallback;
+          const double v = r.at(key).is_number() ? r.at(key).get<double>() : std::nan("");
+          if (!std::isfinite(v) || v < min || (open && v == min)) {
+            throw std::invalid_argument(std::string("algorithm_options.gate.recovery.") + key + ": expected a finite number " +
+                                        (open ? "> " : ">= ") + std::to_string(min) + ", got " + r.at(key).dump());
+          }
+          return v;
+        };
+        for (const auto& [key, _] : r.items()) {
+          if (key != "enabled" && key != "after_s" && key != "min_rejections" && key != "position_sigma_max" &&
+              key != "heading_sigma_max_deg") {
+            throw std::invalid_argument("algorithm_options.gate.recovery." + key +
+                                        ": unknown key (valid: enabled, after_s, min_rejections, position_sigma_max, "
+                                        "heading_sigma_max_deg)");
+          }
+        }
+        if (r.contains("enabled")) {
+          if (!r.at("enabled").is_boolean()) {
+            throw std::invalid_argument("algorithm_options.gate.recovery.enabled: expected true or false");
+          }
+          rec.enabled = r.at("enabled").get<bool>();
+        }
+        rec.after_s = number("after_s", rec.after_s, 0.0, true);
+        const double n = number("min_rejections", rec.min_rejections, 1.0, false);
+        if (!(n <= 1e9 && n == std::floor(n))) {
+          throw std::invalid_argument("algorithm_options.gate.recovery.min_rejections: expected an integer >= 1");
+        }
+        rec.min_rejections = static_cast<int>(n);
+        rec.position_sigma_max = number("position_sigma_max", rec.position_sigma_max, 0.0, false);
+        rec.heading_sigma_max = number("heading_sigma_max_deg", rec.heading_sigma_max * 180.0 / M_PI, 0.0, false) * M_PI / 180.0;
+        estimation::validate(rec, "algorithm_options.gate.recovery.");
+      }
     }
     if (o.contains("ci_weight")) {
       const auto& w = o.at("ci_weight");
@@ -101,6 +142,7 @@ TeamRunResult run_naive_in_process(const RunInput& input) {
   result.algorithm = algorithm("naive");
   const auto& inits = input.robots;
   estimation::NaiveCl naive(inits, 0, 0.0, input.team.gate);
+  std::size_t logged = 0;  // recovery events already logged
   for (const auto& r : inits) result.robots[r.id].id = r.id;
   for (const auto& r : inits) result.robots[r.id].estimates.push_back({0, 0.0, r.x0, r.P0});
   for (const auto& step : input.steps) {
@@ -109,9 +151,11 @@ TeamRunResult run_naive_in_process(const RunInput& input) {
     }
     naive.propagate(step.odometry);
     naive.update(step.measurements);
+    log_recovery_events(naive.gate(), logged, "naive CL");
     for (int id : naive.robots()) result.robots[id].estimates.push_back({step.step, step.t, naive.x(id), naive.P(id)});
   }
   result.gate_rejections = naive.gate_rejections();
+  result.gate_by_robot = naive.gate().by_observer();
   return result;
 }
 
@@ -193,6 +237,7 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, co
     result.sent[id] = m.bus->statistics().total_sent();
     result.received[id] = m.bus->statistics().total_received();
     result.gate_rejections += m.node->gate_rejections();
+    merge_gate_stats(result.gate_by_robot, m.node->gate_stats());
     result.rejected_messages += m.validator->rejected_total();
     result.sequence_gaps += m.validator->sequence_gaps();
     const auto r = m.node->repair_stats();
@@ -270,6 +315,7 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, co
   if (center) {
     result.center_sent = center_bus->statistics().total_sent();
     result.gate_rejections += center->gate_rejections();
+    merge_gate_stats(result.gate_by_robot, center->gate_stats());
     result.rejected_messages += center_validator->rejected_total();
   }
   result.dropped = network.dropped();

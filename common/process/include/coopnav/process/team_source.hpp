@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "coopnav/datasets/mrclam_run.hpp"
 #include "coopnav/protocol/team_runner.hpp"
 #include "coopnav/vio_sim/team.hpp"
 
@@ -35,6 +36,8 @@ struct TeamSource {
   std::string default_algorithm;
   /// A visual-inertial scenario's world (the simulators: the truth of every frame); null otherwise.
   std::shared_ptr<const vio_sim::VioTeam> vio_world;
+  /// A MRCLAM replay: what it did with the data (readings dropped, by reason); empty otherwise.
+  std::optional<datasets::MrclamReplayStats> mrclam_stats;
   long num_steps() const { return static_cast<long>(input.num_steps()); }
   std::vector<int> robot_ids() const;
 };

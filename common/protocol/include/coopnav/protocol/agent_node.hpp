@@ -66,6 +66,9 @@ public:
   virtual std::string status() const = 0;
   /// Measurements rejected by the chi-square gate (as master).
   virtual long gate_rejections() const = 0;
+  /// Per observer, what the gate held by this node saw of its readings (estimation::Gate::by_observer; the
+  /// interim-master and CI agents: this robot's own; empty where another node gates).
+  virtual std::map<int, estimation::ObserverGateStats> gate_stats() const { return {}; }
 
   // --- Rejoin (partition and heal, restart; RELIABILITY.md) ---------------------------------
   /// A change of the team as this node saw it: "lost", "cut_off" (this node lost the majority and waits

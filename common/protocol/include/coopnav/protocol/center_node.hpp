@@ -3,7 +3,10 @@
 // Sec. III). Its algorithm's registry entry says how it is made (algorithm.hpp, make_center).
 #pragma once
 
+#include <map>
 #include <string>
+
+#include "coopnav/estimation/common.hpp"
 
 #include "coopnav/data/run_input.hpp"
 #include "coopnav/transport/bus.hpp"
@@ -21,6 +24,8 @@ public:
   /// True once every robot has left (Heartbeat done).
   virtual bool finished() const = 0;
   virtual long gate_rejections() const = 0;
+  /// Per observer (the centralized filter gates every robot's readings): estimation::Gate::by_observer.
+  virtual std::map<int, estimation::ObserverGateStats> gate_stats() const { return {}; }
 };
 
 /// What a centre factory is given; `input`, `bus` and `validator` outlive the node.

@@ -28,6 +28,7 @@ public:
   /// True once every robot has left (Heartbeat done).
   bool finished() const override { return live_.empty(); }
   long gate_rejections() const override { return ekf_.gate_rejections(); }
+  std::map<int, estimation::ObserverGateStats> gate_stats() const override { return ekf_.gate().by_observer(); }
 
 private:
   void advance();
@@ -39,6 +40,7 @@ private:
   long step_;
   long joint_every_;
   std::set<int> live_;
+  std::size_t recoveries_logged_ = 0;  ///< gate recovery events of ekf_ already logged
   std::map<long, std::map<int, models::OdometrySample>> odometry_;             // step -> robot -> u
   std::map<long, std::map<int, std::vector<models::MeasurementSample>>> sets_;  // step -> robot -> z
   std::map<long, std::set<int>> leaving_;                                        // step -> robots leaving

@@ -69,6 +69,8 @@ struct TeamRunResult {
   std::map<int, transport::TrafficCounter> received;  ///< per agent
   transport::TrafficCounter center_sent;              ///< fusion center (centralized mode)
   long gate_rejections = 0;
+  /// Per robot as observer: what the chi-square gate saw of its readings and the recovery events (gate_report.hpp).
+  std::map<int, estimation::ObserverGateStats> gate_by_robot;
   std::size_t rejected_messages = 0;  ///< by the validation layer (0 in a clean run)
   std::size_t dropped = 0;            ///< deliveries the fault filter dropped
   long repair_rounds = 0;             ///< rounds of request_repair() the run needed
