@@ -816,6 +816,7 @@ private:
     members_.reset(live);
     estimation::RobotInit self{id_, motion_, estimator_.x(), estimator_.P()};
     estimator_ = Traits::rejoin(team_, std::move(self), members, step_, t_, *snapshot_);
+    recoveries_logged_ = 0;  // a fresh gate (its counts start again: summary.json counts since the rejoin)
     membership_.push_back({*admitted_from_, id_, "admitted"});
     spdlog::warn("agent {}: member of the team again from step {} ({} members)", id_, *admitted_from_, members.size());
     joining_ = false;
