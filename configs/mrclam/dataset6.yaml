@@ -23,7 +23,13 @@ replay:
   with_landmarks: true
   robot_to_robot: true
   initial_sigma: {x: 0.02, y: 0.02, heading_deg: 1.0}
-  gate: {enabled: true, probability: 0.997}
+  gate:
+    enabled: true
+    probability: 0.997
+    # A robot whose own readings have all been rejected for after_s (and at least min_rejections of them) gets
+    # extra process noise on its own pose, sized so that the last rejected reading would look typical, at most
+    # these sigmas (estimation/common.hpp, GateRecoveryOptions).
+    recovery: {enabled: true, after_s: 5, min_rejections: 10, position_sigma_max: 1.0, heading_sigma_max_deg: 90}
   ci: {weight: optimize, criterion: trace, relative_update: per_robot}
 estimates:   # what was measured (informational; odometry at W, in m/s and deg/s)
   odometry_window_s: 1

@@ -188,6 +188,32 @@ TEST(CliRun, MrclamDatasetOverDdsImdclEqualsCentralized) {
     total += gc.at(key).get<long>();
   }
   std::printf("gate rejections in the window: %ld (%s)\n", total, gc.dump().c_str());
+  // The gate per robot with the recovery rule's figures: the same tallies from the center and from the agents.
+  const auto si = load(out / "imdcl" / "summary.json"), sc = load(out / "centralized" / "summary.json");
+  for (int id = 1; id <= 5; ++id) {
+    const auto key = std::to_string(id);
+    EXPECT_EQ(si.at("gate_by_robot").at(key), sc.at("gate_by_robot").at(key)) << "robot " << id;
+    EXPECT_EQ(sc.at("gate_by_robot").at(key).at("rejected").get<long>(), gc.at(key).get<long>()) << "robot " << id;
+    EXPECT_EQ(sc.at("rejected_readings").at("chi_square_gate").at("by_robot").at(key).get<long>(), gc.at(key).get<long>());
+  }
+  // Rejections by reason: together with the readings used they account for every reading line of the robots'
+  // measurement files (counted here from the files themselves).
+  long lines = 0;
+  for (int id = 1; id <= 5; ++id) {
+    std::ifstream f(data / ("Robot" + std::to_string(id) + "_Measurement.dat"));
+    for (std::string l; std::getline(f, l);) {
+      if (l.find_first_not_of(" \t\r") != std::string::npos && l[l.find_first_not_of(" \t")] != '#') ++lines;
+    }
+  }
+  const auto rr = sc.at("rejected_readings");
+  long accounted = rr.at("used").at("landmark_readings").get<long>() + rr.at("used").at("robot_readings").get<long>();
+  for (const char* k : {"unknown_barcode", "subject_outside_run", "landmarks_disabled", "robot_readings_disabled",
+                        "outside_window", "duplicate_in_step"}) {
+    accounted += rr.at(k).get<long>();
+  }
+  EXPECT_EQ(accounted, lines) << rr.dump();
+  EXPECT_GT(rr.at("outside_window").get<long>(), 0);  // a 20 s window of a 756 s run
+  EXPECT_NE(r.output.find("readings rejected: unknown barcode"), std::string::npos);
   const auto imdcl = load(out / "imdcl" / "summary.json").at("metrics").at("robots");
   const auto dr = load(out / "dead_reckoning" / "summary.json").at("metrics").at("robots");
   for (const auto& [id, m] : imdcl.items()) {

@@ -10,3 +10,5 @@ coopnav_add_gtest(NAME test_datasets_mrclam_run SOURCES test_mrclam_run.cpp
   LIBS coopnav_datasets coopnav_protocol coopnav_eval LABELS datasets TIMEOUT 300)
 coopnav_add_gtest(NAME test_datasets_openvins_stream SOURCES test_openvins_stream.cpp
   LIBS coopnav_datasets coopnav_vio LABELS datasets TIMEOUT 120)
+coopnav_add_gtest(NAME test_datasets_mrclam_recovery SOURCES test_mrclam_recovery.cpp
+  LIBS coopnav_datasets coopnav_protocol coopnav_eval LABELS datasets TIMEOUT 300)

@@ -42,7 +42,24 @@ TEST(MrclamConfig, TheCommittedConfigLoads) {
   EXPECT_GT(c.options.noise.range_sigma, 0.0);
   EXPECT_GT(c.options.noise.bearing_sigma, 0.0);
   EXPECT_TRUE(c.options.gate.enabled);
+  EXPECT_TRUE(c.options.gate.recovery.enabled);  // on for MRCLAM replays
+  EXPECT_TRUE(c.options.ci.gate.recovery.enabled);
   EXPECT_DOUBLE_EQ(c.options.dt, 0.02);
+}
+
+TEST(MrclamConfig, GateRecoveryValuesAndUnits) {
+  const auto c = parse_mrclam_config(kNoise + "replay:\n  gate:\n    recovery: {enabled: false, after_s: 2.5, "
+                                              "min_rejections: 3, position_sigma_max: 0.4, heading_sigma_max_deg: 45}\n",
+                                     "t.yaml");
+  const auto& r = c.options.gate.recovery;
+  EXPECT_FALSE(r.enabled);
+  EXPECT_DOUBLE_EQ(r.after_s, 2.5);
+  EXPECT_EQ(r.min_rejections, 3);
+  EXPECT_DOUBLE_EQ(r.position_sigma_max, 0.4);
+  EXPECT_DOUBLE_EQ(r.heading_sigma_max, M_PI / 4);
+  EXPECT_DOUBLE_EQ(c.options.ci.gate.recovery.after_s, 2.5);  // CI gets the same gate
+  // Without a config, a replay's gate has the rule on as well (MrclamOptions).
+  EXPECT_TRUE(MrclamOptions{}.gate.recovery.enabled);
 }
 
 TEST(MrclamConfig, ValuesAndUnits) {
@@ -90,6 +107,24 @@ TEST(MrclamConfig, ErrorsNameFileLineKeyAndProblem) {
       {kNoise + "replay:\n  robots: [1, 2.5]\n", "t.yaml:10: replay.robots[1]: expected an integer robot id, got '2.5'"},
       {kNoise + "replay:\n  gate: {enabled: true, probability: 1}\n",
        "t.yaml:10: replay.gate.probability: expected a probability in (0, 1)"},
+      {kNoise + "replay:\n  gate: {recovery: {after_s: -1}}\n",
+       "t.yaml:10: replay.gate.recovery.after_s: expected a finite number in (0, "},
+      {kNoise + "replay:\n  gate: {recovery: {after_s: 0}}\n", "t.yaml:10: replay.gate.recovery.after_s: expected a finite"},
+      {kNoise + "replay:\n  gate: {recovery: {after_s: .nan}}\n",
+       "t.yaml:10: replay.gate.recovery.after_s: expected a finite number"},
+      {kNoise + "replay:\n  gate: {recovery: {min_rejections: 2.5}}\n",
+       "t.yaml:10: replay.gate.recovery.min_rejections: expected an integer >= 1, got '2.5'"},
+      {kNoise + "replay:\n  gate: {recovery: {min_rejections: 0}}\n",
+       "t.yaml:10: replay.gate.recovery.min_rejections: expected a finite number in [1, "},
+      {kNoise + "replay:\n  gate: {recovery: {position_sigma_max: -0.1}}\n",
+       "t.yaml:10: replay.gate.recovery.position_sigma_max: expected a finite number in [0, "},
+      {kNoise + "replay:\n  gate: {recovery: {heading_sigma_max_deg: .inf}}\n",
+       "t.yaml:10: replay.gate.recovery.heading_sigma_max_deg: expected a finite number in [0, 180]"},
+      {kNoise + "replay:\n  gate: {recovery: {after: 5}}\n",
+       "t.yaml:10: replay.gate.recovery.after: unknown key (valid: after_s, enabled, heading_sigma_max_deg, "
+       "min_rejections, position_sigma_max)"},
+      {kNoise + "replay:\n  gate: {recovery: {enabled: sometimes}}\n",
+       "t.yaml:10: replay.gate.recovery.enabled: expected true or false, got 'sometimes'"},
       {kNoise + "replay:\n  ci: {criterion: volume}\n",
        "t.yaml:10: replay.ci.criterion: expected 'trace' or 'determinant', got 'volume'"},
       {kNoise + "replay:\n  ci: {relative_update: both}\n",

@@ -329,18 +329,24 @@ TEST(MrclamRun, DISABLED_FullDataset6Table) {
     auto o = cfg ? load_mrclam_config(cfg).options : config_options();
     o.with_landmarks = with_landmarks;
     if (const char* g = std::getenv("COOPNAV_MRCLAM_GATE")) o.gate.enabled = std::string(g) != "0";
+    if (const char* g = std::getenv("COOPNAV_MRCLAM_RECOVERY")) o.gate.recovery.enabled = std::string(g) != "0";
+    o.ci.gate = o.gate;
     if (const char* s = std::getenv("COOPNAV_MRCLAM_START")) o.start = std::atof(s);
     if (const char* s = std::getenv("COOPNAV_MRCLAM_DURATION")) o.duration = std::atof(s);
     MrclamReplayStats st;
     const auto t0 = std::chrono::steady_clock::now();
     const auto in = mrclam_run_input(*d, o, &st);
     const double t_build = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("\n## %s, gate %s: window %.2f .. %.2f s (%ld steps of %.3f s), %ld landmark + %ld robot readings, "
-                "%ld duplicates, built in %.2f s\n",
-                with_landmarks ? "with landmarks" : "robots only (pure CL)", o.gate.enabled ? "on" : "off", st.start,
-                st.end, st.steps, o.dt, st.landmark_measurements, st.robot_measurements, st.duplicates, t_build);
-    std::printf("| algorithm | robot 1 | robot 2 | robot 3 | robot 4 | robot 5 | gated | wall s |\n");
-    std::printf("|---|---|---|---|---|---|---|---|\n");
+    std::printf("\n## %s, gate %s, recovery %s: window %.2f .. %.2f s (%ld steps of %.3f s), %ld landmark + %ld robot "
+                "readings, %ld duplicates, built in %.2f s\n",
+                with_landmarks ? "with landmarks" : "robots only (pure CL)", o.gate.enabled ? "on" : "off",
+                o.gate.recovery.enabled ? "on" : "off", st.start, st.end, st.steps, o.dt, st.landmark_measurements,
+                st.robot_measurements, st.duplicates, t_build);
+    std::printf("rejected before the filters: unknown barcode %ld, subject outside the run %ld, landmarks disabled %ld, "
+                "outside the window %ld, duplicate in a step %ld\n",
+                st.ignored_barcodes, st.unknown_target, st.landmarks_disabled, st.outside_window, st.duplicates);
+    std::printf("| algorithm | robot 1 | robot 2 | robot 3 | robot 4 | robot 5 | gated | recoveries | longest lockout s | wall s |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
     for (Algorithm alg : protocol::all_algorithms()) {
       const auto t1 = std::chrono::steady_clock::now();
       const auto r = protocol::run_team_in_process(in, alg);
@@ -350,7 +356,15 @@ TEST(MrclamRun, DISABLED_FullDataset6Table) {
         const auto m = metrics(in, track);
         std::printf(" %.3f m / %.1f° / %.3g |", m.position_rmse, m.heading_rmse_deg, m.anees);
       }
-      std::printf(" %ld | %.2f |\n", r.gate_rejections, wall);
+      long events = 0;
+      double longest = 0.0;
+      std::string per_robot;
+      for (const auto& [id, g] : r.gate_by_robot) {
+        events += g.recovery_events;
+        longest = std::max(longest, g.longest_lockout_s);
+        per_robot += (per_robot.empty() ? "" : " ") + std::to_string(g.recovery_events);
+      }
+      std::printf(" %ld | %ld (%s) | %.2f | %.2f |\n", r.gate_rejections, events, per_robot.c_str(), longest, wall);
     }
   }
 }

@@ -141,11 +141,29 @@ MrclamConfig parse_mrclam_config(const std::string& text, const std::string& fil
     }
     if (r.has("gate")) {
       const Node g = r.at("gate");
-      g.allow_only({"enabled", "probability"});
+      g.allow_only({"enabled", "probability", "recovery"});
       if (g.has("enabled")) o.gate.enabled = g.at("enabled").boolean();
       if (g.has("probability")) {
         o.gate.probability = g.at("probability").number(0.0, 1.0, true);
         if (o.gate.probability >= 1.0) g.at("probability").fail("expected a probability in (0, 1)");
+      }
+      if (g.has("recovery")) {
+        // The rule that keeps the gate from locking a robot out (estimation/common.hpp, GateRecoveryOptions).
+        const Node rc = g.at("recovery");
+        rc.allow_only({"enabled", "after_s", "min_rejections", "position_sigma_max", "heading_sigma_max_deg"});
+        auto& rec = o.gate.recovery;
+        if (rc.has("enabled")) rec.enabled = rc.at("enabled").boolean();
+        if (rc.has("after_s")) rec.after_s = rc.at("after_s").number(0.0, kBig, true);
+        if (rc.has("min_rejections")) {
+          const Node n = rc.at("min_rejections");
+          const double v = n.number(1.0, 1e9);
+          if (v != std::floor(v)) n.fail("expected an integer >= 1, got '" + n.raw().Scalar() + "'");
+          rec.min_rejections = static_cast<int>(v);
+        }
+        if (rc.has("position_sigma_max")) rec.position_sigma_max = rc.at("position_sigma_max").number(0.0, kBig);
+        if (rc.has("heading_sigma_max_deg")) {
+          rec.heading_sigma_max = rc.at("heading_sigma_max_deg").number(0.0, 180.0) * kDeg;
+        }
       }
     }
     if (r.has("ci")) {

@@ -19,7 +19,9 @@
 //     robot_to_robot: true
 //     robots: [1, 2, 3, 4, 5]
 //     initial_sigma: {x: 0.02, y: 0.02, heading_deg: 1.0}
-//     gate: {enabled: true, probability: 0.997}
+//     gate: {enabled: true, probability: 0.997,
+//            recovery: {enabled: true, after_s: 5, min_rejections: 10, position_sigma_max: 1.0,
+//                       heading_sigma_max_deg: 90}}   # estimation/common.hpp, GateRecoveryOptions
 //     ci: {weight: optimize, criterion: trace, relative_update: per_robot}
 //                                     # weight: optimize or a number in (0, 1); relative_update: per_robot or
 //                                     # joint_bound (ci_agent.hpp)

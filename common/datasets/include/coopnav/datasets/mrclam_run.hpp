@@ -81,7 +81,9 @@ struct MrclamOptions {
   MrclamNoise noise;
   /// sigma of the initial estimate (x, y in m, heading in rad) around the ground truth at the start.
   Eigen::Vector3d initial_sigma{0.02, 0.02, 0.0174532925199432958};
-  estimation::GateOptions gate{true, 0.997};
+  /// On, with the recovery rule (estimation/common.hpp, GateRecoveryOptions) on: real data is never the data the
+  /// noise was estimated on, and an over-confident filter with a hard gate can lose a robot for good.
+  estimation::GateOptions gate{true, 0.997, estimation::GateRecoveryOptions{true}};
   estimation::CiOptions ci;  ///< its gate is set to `gate`
 };
 
