@@ -3,20 +3,20 @@
 dataset: MRCLAM_Dataset6
 provenance:
   command: "coopnav-mrclam-noise --data ../shared/data/mrclam/MRCLAM_Dataset6 --out configs/mrclam/dataset6.yaml"
-  date: "2026-12-22T14:12:01Z"
+  date: "2026-12-22T14:22:03Z"
   window: {start: 0, end: 900}   # s from the time origin 1248444175.103 (Unix s)
   model: inflate   # noise_fit.hpp
   fit_window: {start: 15.94, end: 771.86}   # s: the replay window of the fit's runs (where every robot has odometry and truth)
   method: >-
-    odometry: time-averaged readings minus differentiated ground truth over windows of W = 1 s, robust sigma (1.4826 MAD) fitted as sqrt(abs^2 + (fraction |u|)^2) over bins of |u|, scaled to the white per-step sigma at dt = 0.02 s by sqrt(W/dt); range/bearing: residuals against ground truth (landmarks and robots), standard deviation of the inliers (within 5 robust sigma of the median); then every sigma (odometry, range, bearing) times c = 3.034, fitted so that the centralized EKF's mean pose NEES (3 dof, against ground truth) over the window equals 3: a covariance inflation for the time-correlated errors of odometry and readings; the gate probability unchanged.
+    odometry: time-averaged readings minus differentiated ground truth over windows of W = 1 s, robust sigma (1.4826 MAD) fitted as sqrt(abs^2 + (fraction |u|)^2) over bins of |u|, scaled to the white per-step sigma at dt = 0.02 s by sqrt(W/dt); range/bearing: residuals against ground truth (landmarks and robots), standard deviation of the inliers (within 5 robust sigma of the median); then every sigma (odometry, range, bearing) times c = 3.024, fitted so that the centralized EKF's mean pose NEES (3 dof, against ground truth) over the window equals 3: a covariance inflation for the time-correlated errors of odometry and readings; the gate probability unchanged.
 noise:
   odometry:
-    v_abs: 0.15378            # m/s
-    v_fraction: 0.929219
-    omega_abs_deg: 33.4194    # deg/s
-    omega_fraction: 2.95594
-  range: 0.47551               # m
-  bearing_deg: 1.90592
+    v_abs: 0.153266            # m/s
+    v_fraction: 0.926114
+    omega_abs_deg: 33.3077    # deg/s
+    omega_fraction: 2.94606
+  range: 0.473921               # m
+  bearing_deg: 1.89955
 replay:
   dt: 0.02
   with_landmarks: true
@@ -24,11 +24,17 @@ replay:
   compensate_observer_motion: true
   odometry_delay_s: 0   # estimate_odometry_delay (mrclam_run.hpp)
   initial_sigma: {x: 0.02, y: 0.02, heading_deg: 1.0}
-  gate: {enabled: true, probability: 0.997}
+  gate:
+    enabled: true
+    probability: 0.997
+    # A robot whose own readings have all been rejected for after_s (and at least min_rejections of them) gets
+    # extra process noise on its own pose, sized so that the last rejected reading would look typical, at most
+    # these sigmas (estimation/common.hpp, GateRecoveryOptions).
+    recovery: {enabled: true, after_s: 5, min_rejections: 10, position_sigma_max: 1.0, heading_sigma_max_deg: 90}
   ci: {weight: optimize, criterion: trace, relative_update: per_robot}
 estimates:   # what was measured (informational; odometry at W, in m/s and deg/s)
   odometry_window_s: 1
-  sigma_scale: 3.03439   # c of the model (1: as estimated at W)
+  sigma_scale: 3.02425   # c of the model (1: as estimated at W)
   odometry_windows: 4246
   v_error:
     n: 4246
@@ -81,9 +87,7 @@ estimates:   # what was measured (informational; odometry at W, in m/s and deg/s
   outlier_fraction_robots: 0.03414
   ignored_barcodes: 6
   scale_fit:   # (c, statistic) of every run of the centralized EKF in the search
-    - [0.25, 1006.69]
+    - [0.25, 378.574]
     - [16, 0.18055]
-    - [4.12739, 1.62665]
-    - [3.16023, 2.76714]
-    - [2.95075, 3.17146]
-    - [3.03439, 3.00001]
+    - [3.47079, 2.29643]
+    - [3.02425, 3.02005]

@@ -348,11 +348,17 @@ int main(int argc, char** argv) {
       << "  compensate_observer_motion: true\n"
       << "  odometry_delay_s: " << g(replay.odometry_delay) << "   # estimate_odometry_delay (mrclam_run.hpp)\n"
       << "  initial_sigma: {x: 0.02, y: 0.02, heading_deg: 1.0}\n"
-      << "  gate: {enabled: true, probability: " << g(model.gate_probability, 10) << "}"
+      << "  gate:\n"
+      << "    enabled: true\n"
+      << "    probability: " << g(model.gate_probability, 10)
       << (model.gate_probability != gate_probability
               ? "   # --gate " + g(gate_probability) + " with its chi2_2 threshold / c^2 (noise_fit.hpp, inflate_kept_gate)"
               : std::string())
       << "\n"
+      << "    # A robot whose own readings have all been rejected for after_s (and at least min_rejections of them) gets\n"
+      << "    # extra process noise on its own pose, sized so that the last rejected reading would look typical, at most\n"
+      << "    # these sigmas (estimation/common.hpp, GateRecoveryOptions).\n"
+      << "    recovery: {enabled: true, after_s: 5, min_rejections: 10, position_sigma_max: 1.0, heading_sigma_max_deg: 90}\n"
       << "  ci: {weight: optimize, criterion: trace, relative_update: per_robot}\n"
       << "estimates:   # what was measured (informational; odometry at W, in m/s and deg/s)\n"
       << "  odometry_window_s: " << g(o.window) << "\n"
