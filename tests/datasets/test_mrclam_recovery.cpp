@@ -41,7 +41,7 @@ constexpr double kStart = 100.0, kDuration = 200.0, kTurnDeg = 30.0;
 //   robot 5 at 140 s: 13.8 / 13.8 / 13.3 / 13.8 s; without 44.1 / 44.1 / never / never
 // Each bound is about 1.5 x the slowest with the rule. Faults that do not lock the robot out (robot 2 at 50 s,
 // robot 4 at 140 s, ...) need no rule and are not listed; robot 1 at 30 or 50 s, never locked out, converges
-// slowly under CI and naive whatever the gate does (README, "Real data: UTIAS MRCLAM").
+// slowly under CI and naive whatever the gate does (docs/MRCLAM.md).
 struct Fault {
   int robot;
   double at;     ///< s into the window

@@ -184,7 +184,7 @@ int main(int argc, char** argv) {
   app.add_option("--outlier-k", o.outlier_k, "outliers: beyond this many robust sigmas")->capture_default_str();
   app.add_option("--gate", gate_probability, "chi-square gate probability written to the config")->capture_default_str();
   std::string model_name = "inflate", train_text, test_text, report_path, baseline_path;
-  std::string delay_text = "0";  // 'auto' measured worse on the held-out half with inflate (README, Train / test)
+  std::string delay_text = "0";  // 'auto' measured worse on the held-out half with inflate (docs/MRCLAM.md)
   app.add_option("--odometry-delay", delay_text,
                  "s from an odometry stamp to the motion it commands: a number, or 'auto' (estimated from the ground "
                  "truth of the fit window, the training part with --validate)")

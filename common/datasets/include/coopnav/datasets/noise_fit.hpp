@@ -20,7 +20,7 @@
 // log c (Illinois variant of regula falsi, on log statistic - log target), each evaluation one run of the EKF.
 // The same search with R scaled by c^2 as well (ScaleFitOptions::measurements) is a covariance inflation: on
 // MRCLAM dataset 6 the NIS of the white model is already below its target while the pose NEES is 20-35, so no Q
-// alone fits and the model chosen by the held-out figures (NoiseModelKind::kInflate, README "Train / test") inflates
+// alone fits and the model chosen by the held-out figures (NoiseModelKind::kInflate, docs/MRCLAM.md "Train / test") inflates
 // Q and R together to pose NEES 3.
 #pragma once
 
