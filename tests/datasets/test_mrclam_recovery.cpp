@@ -22,6 +22,7 @@
 #include "coopnav/models/pose2.hpp"
 #include "coopnav/protocol/team_runner.hpp"
 #include "mrclam_test_data.hpp"
+#include "team_difference.hpp"
 
 using namespace coopnav;
 using namespace coopnav::datasets;
@@ -165,38 +166,37 @@ TEST(MrclamRecovery, TheFaultTurnsTheDeadReckonedHeadingBy30Degrees) {
 
 class MrclamFault : public ::testing::TestWithParam<Fault> {};
 
-// With the shipped config every cooperative algorithm brings the robot back within the stated bound.
-TEST_P(MrclamFault, EveryAlgorithmRecoversWithinTheBound) {
-  COOPNAV_REQUIRE_MRCLAM6(d);
-  const Fault fault = GetParam();
-  const auto clean = mrclam_run_input(*d, options(true));
+namespace {
+
+/// Every cooperative algorithm brings the faulty robot back within the fault's bound; `locks_out`: the fault must
+/// also have locked it out (a recovery event fired).
+void expect_every_algorithm_recovers(const protocol::RunInput& clean, const Fault& fault, const char* label,
+                                     bool locks_out) {
   for (Algorithm alg : cooperative()) {
     const Outcome o = run_fault(clean, fault, alg);
-    std::printf("shipped config   %-12s robot %d, fault at %.0f s: heading error up to +%.1f deg over the clean run, "
+    std::printf("%-16s %-12s robot %d, fault at %.0f s: heading error up to +%.1f deg over the clean run, "
                 "recovered in %.2f s (bound %.0f s), %ld recovery events, longest lockout %.2f s\n",
-                protocol::to_string(alg), fault.robot, fault.at, o.worst_heading_deg, o.recovery_s, fault.bound,
+                label, protocol::to_string(alg), fault.robot, fault.at, o.worst_heading_deg, o.recovery_s, fault.bound,
                 o.events, o.longest_lockout_s);
     // The fault took hold (else the test would prove nothing): the heading was off by about the injected turn.
     EXPECT_GT(o.worst_heading_deg, 0.8 * kTurnDeg) << protocol::to_string(alg);
+    if (locks_out) EXPECT_GE(o.events, 1) << protocol::to_string(alg) << ": the fault should have locked the robot out";
     EXPECT_LE(o.recovery_s, fault.bound) << protocol::to_string(alg);
   }
+}
+
+}  // namespace
+
+// With the shipped config every cooperative algorithm brings the robot back within the stated bound.
+TEST_P(MrclamFault, EveryAlgorithmRecoversWithinTheBound) {
+  COOPNAV_REQUIRE_MRCLAM6(d);
+  expect_every_algorithm_recovers(mrclam_run_input(*d, options(true)), GetParam(), "shipped config", false);
 }
 
 // With the over-confident white model the fault locks the robot out; the rule brings it back within the bound.
 TEST_P(MrclamFault, OverConfidentFilterRecoversWithTheRule) {
   COOPNAV_REQUIRE_MRCLAM6(d);
-  const Fault fault = GetParam();
-  const auto clean = mrclam_run_input(*d, options(true, Noise::kWhite));
-  for (Algorithm alg : cooperative()) {
-    const Outcome o = run_fault(clean, fault, alg);
-    std::printf("white, rule      %-12s robot %d, fault at %.0f s: heading error up to +%.1f deg over the clean run, "
-                "recovered in %.2f s (bound %.0f s), %ld recovery events, longest lockout %.2f s\n",
-                protocol::to_string(alg), fault.robot, fault.at, o.worst_heading_deg, o.recovery_s, fault.bound,
-                o.events, o.longest_lockout_s);
-    EXPECT_GT(o.worst_heading_deg, 0.8 * kTurnDeg) << protocol::to_string(alg);
-    EXPECT_GE(o.events, 1) << protocol::to_string(alg) << ": the fault should have locked the robot out";
-    EXPECT_LE(o.recovery_s, fault.bound) << protocol::to_string(alg);
-  }
+  expect_every_algorithm_recovers(mrclam_run_input(*d, options(true, Noise::kWhite)), GetParam(), "white, rule", true);
 }
 
 // The same fault, white model, without the rule: a hard gate on an over-confident filter keeps the robot of at least one
@@ -243,21 +243,8 @@ TEST(MrclamRecovery, ImdclEqualsCentralizedWithRecoveryEvents) {
       EXPECT_EQ(r.gate_by_robot.at(id).rejected, s.rejected) << "robot " << id;
       EXPECT_EQ(r.gate_by_robot.at(id).accepted, s.accepted) << "robot " << id;
     }
-    double worst = 0.0;
-    for (const auto& [id, track] : c.robots) {
-      const auto& other = r.robots.at(id).estimates;
-      ASSERT_EQ(other.size(), track.estimates.size());
-      for (std::size_t k = 0; k < other.size(); ++k) {
-        const auto &e = track.estimates[k], &f = other[k];
-        Eigen::VectorXd dx = f.x - e.x;
-        dx(2) = models::angle_diff(f.x(2), e.x(2));
-        const double rx = dx.norm() / std::max(1.0, e.x.norm());
-        const double rp = (f.P - e.P).norm() / e.P.norm();
-        worst = std::max({worst, rx, rp});
-        ASSERT_LE(rx, 1e-9) << "robot " << id << " step " << e.step;
-        ASSERT_LE(rp, 1e-9) << "robot " << id << " step " << e.step;
-      }
-    }
+    const double worst = coopnav::datasets::testing::largest_relative_difference(c, r);
+    ASSERT_LE(worst, 1e-9);
     std::printf("%s vs centralized with %ld recovery events of robot %d: largest relative difference %.3g\n",
                 protocol::to_string(alg), c.gate_by_robot.at(fault.robot).recovery_events, fault.robot, worst);
   }

@@ -18,6 +18,7 @@
 #include "coopnav/models/angles.hpp"
 #include "coopnav/models/random.hpp"
 #include "mrclam_test_data.hpp"
+#include "team_difference.hpp"
 
 using namespace coopnav;
 using namespace coopnav::datasets;
@@ -316,13 +317,13 @@ TEST(MrclamRun, OdometryDelayIsRecoveredAndHoldsAcrossHalvesOfDataset6) {
   const auto first = estimate_odometry_delay(*d, run.start, mid);
   const auto second = estimate_odometry_delay(*d, mid, run.time_of(run.steps));
   std::printf("odometry delay: %.2f s on the first half (omega RMS %.2f deg/s, %.2f at 0 s), %.2f s on the second\n",
-              first.delay, first.rms[static_cast<std::size_t>(std::lround(first.delay / 0.01))].second * 180 / M_PI,
+              first.delay, first.rms_at(first.delay) * 180 / M_PI,
               first.rms.front().second * 180 / M_PI, second.delay);
   EXPECT_GT(first.delay, 0.1);
   EXPECT_LT(first.delay, 0.35);
   EXPECT_NEAR(first.delay, second.delay, 0.05);
   // On held-out data the first half's delay explains a real part of the commanded-rate error.
-  const double rms_second_at_first = second.rms[static_cast<std::size_t>(std::lround(first.delay / 0.01))].second;
+  const double rms_second_at_first = second.rms_at(first.delay);
   EXPECT_LT(rms_second_at_first, 0.8 * second.rms.front().second);
 }
 
@@ -391,22 +392,8 @@ TEST_P(MrclamAlgorithms, ImdclEqualsCentralizedAtEveryStep) {
     SCOPED_TRACE(protocol::to_string(alg));
     const auto r = protocol::run_team_in_process(in, alg);
     EXPECT_EQ(r.gate_rejections, c.gate_rejections);
-    double worst = 0.0;
-    for (const auto& [id, track] : c.robots) {
-      const auto& other = r.robots.at(id).estimates;
-      ASSERT_EQ(other.size(), track.estimates.size());
-      for (std::size_t k = 0; k < other.size(); ++k) {
-        const auto &e = track.estimates[k], &f = other[k];
-        ASSERT_EQ(e.step, f.step);
-        Eigen::VectorXd dx = f.x - e.x;
-        dx(2) = models::angle_diff(f.x(2), e.x(2));
-        const double rx = dx.norm() / std::max(1.0, e.x.norm());
-        const double rp = (f.P - e.P).norm() / e.P.norm();
-        worst = std::max({worst, rx, rp});
-        ASSERT_LE(rx, 1e-9) << "robot " << id << " step " << e.step;
-        ASSERT_LE(rp, 1e-9) << "robot " << id << " step " << e.step;
-      }
-    }
+    const double worst = coopnav::datasets::testing::largest_relative_difference(c, r);
+    ASSERT_LE(worst, 1e-9);
     std::printf("%s vs centralized (%s): largest relative difference %.3g over %zu steps\n", protocol::to_string(alg),
                 with_landmarks ? "landmarks" : "robots only", worst, in.steps.size());
   }

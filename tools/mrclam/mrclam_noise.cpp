@@ -244,7 +244,7 @@ int main(int argc, char** argv) {
       if (fixed_delay) return *fixed_delay;
       const auto e = estimate_odometry_delay(d, a, b);
       std::printf("odometry delay estimated on %.2f .. %.2f s: %.2f s (omega error RMS %.2f deg/s, %.2f at 0 s; %ld "
-                  "windows)\n", a, b, e.delay, e.rms[static_cast<std::size_t>(std::lround(e.delay / 0.01))].second * kDeg,
+                  "windows)\n", a, b, e.delay, e.rms_at(e.delay) * kDeg,
                   e.rms.front().second * kDeg, e.windows);
       return e.delay;
     };
@@ -254,10 +254,13 @@ int main(int argc, char** argv) {
                                     report_path, delay_on);
       if (rc != 0 || out_opt->count() == 0) return rc;
     }
-    {
-      const NoiseReport whole = estimate_mrclam_noise(d, o);  // its window: where the data are
-      o.odometry_delay = replay.odometry_delay = delay_on(whole.start, whole.end);
+    if (!fixed_delay) {  // estimated on the report's window (where the data are), which needs one report first
+      const NoiseReport whole = estimate_mrclam_noise(d, o);
+      o.odometry_delay = delay_on(whole.start, whole.end);
+    } else {
+      o.odometry_delay = *fixed_delay;
     }
+    replay.odometry_delay = o.odometry_delay;
     const NoiseReport r = estimate_mrclam_noise(d, o);
     std::printf("window: %.3f .. %.3f s from the time origin %.3f (Unix s)\n\n", r.start, r.end, d.time_origin());
 

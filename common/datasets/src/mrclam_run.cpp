@@ -277,6 +277,13 @@ data::RunInput mrclam_run_input(const Dataset& d, const MrclamOptions& o, Mrclam
 
 namespace coopnav::datasets {
 
+double OdometryDelayEstimate::rms_at(double d) const {
+  if (rms.empty()) throw std::logic_error("OdometryDelayEstimate::rms_at: no grid");
+  return std::min_element(rms.begin(), rms.end(), [d](const auto& a, const auto& b) {
+           return std::abs(a.first - d) < std::abs(b.first - d);
+         })->second;
+}
+
 OdometryDelayEstimate estimate_odometry_delay(const Dataset& d, double start, double end, double W, double max_delay,
                                               double step) {
   if (!(end > start + W) || !(W > 0.0) || !(step > 0.0) || !(max_delay >= 0.0) || !std::isfinite(start) ||

@@ -7,13 +7,13 @@
 
 namespace coopnav::graph {
 
-namespace {
-
 Eigen::Matrix3d skew(const Eigen::Vector3d& w) {
   Eigen::Matrix3d S;
   S << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
   return S;
 }
+
+namespace {
 
 /// exp([phi]x), Rodrigues.
 Eigen::Matrix3d so3_exp(const Eigen::Vector3d& phi) {

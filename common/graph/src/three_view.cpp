@@ -7,12 +7,6 @@ namespace {
 using Eigen::Vector3d;
 using Row3 = Eigen::RowVector3d;
 
-Eigen::Matrix3d skew(const Vector3d& w) {
-  Eigen::Matrix3d S;
-  S << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
-  return S;
-}
-
 /// One row of (87) with its gradients with respect to the NED lines of sight and the two translations.
 struct RowGradient {
   double z = 0.0;

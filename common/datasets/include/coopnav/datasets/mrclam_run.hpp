@@ -159,6 +159,8 @@ struct OdometryDelayEstimate {
   double delay = 0.0;                          ///< s
   std::vector<std::pair<double, double>> rms;  ///< (delay, RMS omega error in rad/s) on the grid
   long windows = 0;
+  /// The RMS at the grid point nearest `delay`.
+  double rms_at(double delay) const;
 };
 OdometryDelayEstimate estimate_odometry_delay(const Dataset& dataset, double start, double end, double window_s = 0.5,
                                               double max_delay = 0.5, double step = 0.01);

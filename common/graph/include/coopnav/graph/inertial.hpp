@@ -45,6 +45,9 @@ struct ImuReading {
   Eigen::Vector3d accel = Eigen::Vector3d::Zero();  ///< m/s^2
 };
 
+/// [w]x: the cross-product matrix, [w]x v = w x v.
+Eigen::Matrix3d skew(const Eigen::Vector3d& w);
+
 /// C_NED^Body of ZYX Euler angles [roll, pitch, yaw].
 Eigen::Matrix3d dcm_body_to_ned(const Eigen::Vector3d& euler);
 /// The Euler angles [roll, pitch, yaw] of a body-to-NED DCM (pitch in [-pi/2, pi/2]).
