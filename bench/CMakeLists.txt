@@ -8,6 +8,7 @@ endfunction()
 
 coopnav_add_bench(bench_estimators coopnav_estimation coopnav_convert coopnav_models)
 coopnav_add_bench(bench_team coopnav_protocol coopnav_sim coopnav_io coopnav_estimation)
+coopnav_add_bench(bench_graph coopnav_graph)
 
 # Fixed workload for callgrind (not run by `make bench`: no bench_ prefix).
 add_executable(profile_hot_paths profile_hot_paths.cpp)

@@ -327,3 +327,77 @@ TEST(CrossCovariance, LevelSynchronousOnRandomSchedules) {
   EXPECT_LT(worst, 1e-9);
   EXPECT_GT(exact, errors.size() / 2);
 }
+
+// Bad input: a clear error naming what is wrong, and the graph untouched (its digest unchanged).
+TEST(CooperativeGraph, RejectsBadInputAndStaysUntouched) {
+  Scenario s(2, 3, 9);
+  s.tick();
+  s.tick();
+  s.update(0, {{1, 1}}, nullptr);
+  CooperativeGraph& g = s.graph();
+  const std::size_t digest = g.digest(), size = g.size();
+  const MatrixXd I3 = MatrixXd::Identity(3, 3);
+  auto expect_error = [&](auto&& f, const std::string& needle) {
+    try {
+      f();
+      ADD_FAILURE() << "no error; expected one mentioning '" << needle << "'";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(g.digest(), digest);
+    EXPECT_EQ(g.size(), size);
+  };
+  expect_error([&] { g.locate(7, 1.0); }, "unknown robot 7");
+  expect_error([&] { g.add_thread(0, 0.0, I3); }, "already has a thread");
+  expect_error([&] { g.add_information_set(1, 5.0, MatrixXd::Identity(2, 2), {I3, I3}, std::nullopt); }, "must be 3x3");
+  MatrixXd nan = I3;
+  nan(1, 1) = std::nan("");
+  expect_error([&] { g.add_information_set(1, 5.0, nan, {I3, I3}, std::nullopt); }, "NaN");
+  // Robot 1 at t=0.5 goes between its nodes at 0 and 1: the transition to the next node is required.
+  expect_error([&] { g.add_information_set(1, 0.5, I3, {I3, I3}, std::nullopt); }, "transition beta->gamma is missing");
+  expect_error([&] { g.locate(0, -1.0); }, "before the thread");
+  // An update of robot 1 from a node that is not the head of its thread would make a cycle (3.2.2).
+  const NodeId old = *g.locate(1, 0.0).existing;
+  const NodeId head0 = g.head(0);
+  const MatrixXd H = MatrixXd::Ones(1, 3), D = MatrixXd::Ones(1, 1), R = MatrixXd::Identity(1, 1);
+  std::vector<UpdateInput> in{{old, H, D, R}, {head0, H, D, R}};
+  std::vector<std::vector<MatrixXd>> cross{{MatrixXd(), MatrixXd::Zero(3, 3)}, {MatrixXd::Zero(3, 3), MatrixXd()}};
+  expect_error([&] { g.add_update(0, in, MatrixXd::Zero(3, 1), cross); }, "acyclic");
+  in[0].prior = g.head(1);
+  expect_error([&] { g.add_update(0, in, MatrixXd::Zero(3, 2), cross); }, "H must be m x n");
+  expect_error([&] { g.add_update(2, in, MatrixXd::Zero(3, 1), cross); }, "q_index");
+  in[1].prior = 999;
+  expect_error([&] { g.add_update(0, in, MatrixXd::Zero(3, 1), cross); }, "no node 999");
+  expect_error([&] { g.cross_covariance(0, 999); }, "no node 999");
+}
+
+// The bounded graph: evicting everything older than 30 ticks every 10 updates keeps every later cross-covariance
+// and posterior exact (the stubs carry their joint covariance), keeps the graph small, and refuses information sets
+// in the evicted past.
+TEST(CooperativeGraph, EvictionKeepsTheCrossCovariancesExact) {
+  double worst = 0.0;
+  std::size_t largest = 0, without_eviction = 0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const int robots = 2 + static_cast<int>(seed);
+    Scenario s(robots, 4, 900 + seed);
+    auto& rng = s.rng();
+    while (s.updates() < 150) {
+      for (int g = 0, gap = 1 + uniform_int(rng, 0, 3); g < gap; ++g) s.tick();
+      const int q = uniform_int(rng, 0, robots - 1);
+      int j = uniform_int(rng, 0, robots - 2);
+      if (j >= q) ++j;
+      const int back = std::min(s.now(), 25);
+      std::vector<std::pair<int, int>> sets{{j, s.now() - uniform_int(rng, 0, back)}};
+      if (rng.uniform() < 0.5) sets.emplace_back(j, s.now() - uniform_int(rng, 0, back));
+      if (rng.uniform() < 0.3) sets.emplace_back(q, s.now() - uniform_int(rng, 1, std::max(1, back)));
+      worst = std::max(worst, s.update(q, sets, nullptr));
+      if (s.updates() % 10 == 0 && s.now() > 30) s.graph().evict_before(s.now() - 30);
+      largest = std::max(largest, s.graph().size());
+    }
+    without_eviction = std::max(without_eviction, static_cast<std::size_t>(s.updates()) * 2);
+    EXPECT_THROW(s.graph().locate(0, s.graph().cut() - 1.0), std::invalid_argument);
+  }
+  std::printf("with eviction: worst relative error %.3g, at most %zu nodes (>= %zu without)\n", worst, largest, without_eviction);
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(largest, without_eviction / 2);
+}

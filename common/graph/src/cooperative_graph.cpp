@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 #include <deque>
+#include <iterator>
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -26,12 +28,20 @@ std::string node_name(NodeId a) { return "node " + std::to_string(a); }
 }  // namespace
 
 const CooperativeGraph::Node& CooperativeGraph::node(NodeId a) const {
-  if (a < 0 || static_cast<std::size_t>(a) >= nodes_.size()) throw std::out_of_range("CooperativeGraph: no " + node_name(a));
-  return nodes_[static_cast<std::size_t>(a)];
+  auto it = nodes_.find(a);
+  if (it == nodes_.end()) {
+    throw std::out_of_range("CooperativeGraph: no " + node_name(a) + (a >= 0 && a < next_id_ ? " (evicted)" : ""));
+  }
+  return it->second;
 }
 CooperativeGraph::Node& CooperativeGraph::node(NodeId a) {
-  if (a < 0 || static_cast<std::size_t>(a) >= nodes_.size()) throw std::out_of_range("CooperativeGraph: no " + node_name(a));
-  return nodes_[static_cast<std::size_t>(a)];
+  return const_cast<Node&>(static_cast<const CooperativeGraph&>(*this).node(a));
+}
+
+NodeId CooperativeGraph::insert(Node v) {
+  const NodeId id = next_id_++;
+  nodes_.emplace(id, std::move(v));
+  return id;
 }
 
 NodeId CooperativeGraph::add_thread(int robot, double time, const MatrixXd& P0) {
@@ -42,8 +52,7 @@ NodeId CooperativeGraph::add_thread(int robot, double time, const MatrixXd& P0) 
   v.robot = robot;
   v.time = time;
   v.P = P0;
-  nodes_.push_back(std::move(v));
-  const NodeId id = static_cast<NodeId>(nodes_.size()) - 1;
+  const NodeId id = insert(std::move(v));
   threads_[robot].push_back(id);
   return id;
 }
@@ -58,6 +67,10 @@ ThreadLocation CooperativeGraph::locate(int robot, double time) const {
   auto it = threads_.find(robot);
   if (it == threads_.end()) throw std::invalid_argument("CooperativeGraph: unknown robot " + std::to_string(robot));
   const auto& thread = it->second;
+  if (std::isfinite(time) && time < cut_) {
+    throw std::invalid_argument("CooperativeGraph: time " + std::to_string(time) + " of robot " + std::to_string(robot) +
+                                " is in the evicted history (before t=" + std::to_string(cut_) + ")");
+  }
   if (!std::isfinite(time) || time < node(thread.front()).time) {
     throw std::invalid_argument("CooperativeGraph: time " + std::to_string(time) + " is before the thread of robot " +
                                 std::to_string(robot) + " starts");
@@ -110,8 +123,7 @@ NodeId CooperativeGraph::add_information_set(int robot, double time, const Matri
   v.time = time;
   v.P = P;
   v.parents.push_back({loc.alpha, from_alpha.Phi, from_alpha.Q});
-  nodes_.push_back(std::move(v));
-  const NodeId beta = static_cast<NodeId>(nodes_.size()) - 1;
+  const NodeId beta = insert(std::move(v));
   Node& alpha = node(loc.alpha);
   if (to_gamma) {
     // (22) alpha -> gamma becomes alpha -> beta -> gamma (section 6.1).
@@ -155,6 +167,13 @@ NodeId CooperativeGraph::add_update(int q_index, const std::vector<UpdateInput>&
     throw std::invalid_argument(who + "the updated robot " + std::to_string(q) +
                                 "'s information set is not the latest node of its thread: the graph would not stay acyclic (3.2.2)");
   }
+  for (const UpdateInput& in : inputs) {
+    if (node(in.prior).time > node(bq).time) {
+      throw std::invalid_argument(who + "an input of robot " + std::to_string(node(in.prior).robot) + " at t=" +
+                                  std::to_string(node(in.prior).time) + " is later than the updated robot's (t=" +
+                                  std::to_string(node(bq).time) + "); update the latest robot instead");
+    }
+  }
   auto C = [&](std::size_t i, std::size_t j) -> const MatrixXd& { return i == j ? node(inputs[i].prior).P : cross[i][j]; };
 
   Node alpha;
@@ -178,8 +197,7 @@ NodeId CooperativeGraph::add_update(int q_index, const std::vector<UpdateInput>&
   alpha.P = 0.5 * (alpha.P + alpha.P.transpose());
   alpha.depth = 0;
   for (const Arc& arc : alpha.parents) alpha.depth = std::max(alpha.depth, node(arc.from).depth + 1);
-  nodes_.push_back(std::move(alpha));
-  const NodeId a = static_cast<NodeId>(nodes_.size()) - 1;
+  const NodeId a = insert(std::move(alpha));
   for (std::size_t i = 0; i < r; ++i) {
     Node& bi = node(inputs[i].prior);
     bi.children.push_back(a);
@@ -190,6 +208,60 @@ NodeId CooperativeGraph::add_update(int q_index, const std::vector<UpdateInput>&
   }
   threads_[q].push_back(a);
   return a;
+}
+
+std::size_t CooperativeGraph::evict_before(double cut) {
+  if (!std::isfinite(cut)) throw std::invalid_argument("CooperativeGraph::evict_before: the cut is not finite");
+  if (cut <= cut_) return 0;
+  std::set<NodeId> keep;
+  for (const auto& [id, v] : nodes_)
+    if (v.time >= cut) keep.insert(id);
+  for (const auto& [robot, thread] : threads_) keep.insert(thread.back());
+  std::set<NodeId> stubs;
+  for (NodeId a : keep)
+    for (const Arc& arc : node(a).parents)
+      if (!keep.count(arc.from)) stubs.insert(arc.from);
+  // The kept heads before the cut lose their history too: they become stubs themselves.
+  for (NodeId a : keep)
+    if (node(a).time < cut && !node(a).parents.empty()) stubs.insert(a);
+  // The stubs' joint covariance, from the whole graph, before anything is removed.
+  std::map<std::pair<NodeId, NodeId>, MatrixXd> pairs;
+  const std::vector<NodeId> s(stubs.begin(), stubs.end());
+  for (std::size_t i = 0; i < s.size(); ++i)
+    for (std::size_t j = i + 1; j < s.size(); ++j) pairs[{s[i], s[j]}] = cross_covariance(s[i], s[j]);
+  std::size_t evicted = 0;
+  for (auto it = nodes_.begin(); it != nodes_.end();) {
+    if (keep.count(it->first) || stubs.count(it->first)) {
+      ++it;
+    } else {
+      it = nodes_.erase(it);
+      ++evicted;
+    }
+  }
+  for (NodeId a : stubs) node(a).parents.clear();
+  for (auto& [id, v] : nodes_) {
+    v.children.erase(std::remove_if(v.children.begin(), v.children.end(), [this](NodeId c) { return !nodes_.count(c); }),
+                     v.children.end());
+    for (auto k = v.known.begin(); k != v.known.end();) k = nodes_.count(k->first) ? std::next(k) : v.known.erase(k);
+  }
+  for (const auto& [ab, M] : pairs) {
+    node(ab.first).known[ab.second] = M;
+    node(ab.second).known[ab.first] = M.transpose();
+  }
+  for (auto& [robot, thread] : threads_)
+    thread.erase(std::remove_if(thread.begin(), thread.end(), [this](NodeId a) { return !nodes_.count(a); }), thread.end());
+  // Depths from the new roots, in id order is not topological (information sets are inserted late): relax instead.
+  for (auto& [id, v] : nodes_) v.depth = 0;
+  for (auto& [id, v] : nodes_)
+    if (v.parents.empty()) raise_depths(id);
+  cut_ = cut;
+  return evicted;
+}
+
+std::size_t CooperativeGraph::known_pairs() const {
+  std::size_t n = 0;
+  for (const auto& [id, v] : nodes_) n += v.known.size();
+  return n / 2;
 }
 
 const MatrixXd* CooperativeGraph::known(NodeId a, NodeId b) const {
@@ -210,7 +282,9 @@ std::size_t CooperativeGraph::digest() const {
     mix(rc, sizeof rc);
     mix(M.data(), sizeof(double) * static_cast<std::size_t>(M.size()));
   };
-  for (const Node& v : nodes_) {
+  mix(&cut_, sizeof cut_);
+  for (const auto& [id, v] : nodes_) {
+    mix(&id, sizeof id);
     mix(&v.robot, sizeof v.robot);
     mix(&v.time, sizeof v.time);
     mix(&v.posterior, sizeof v.posterior);

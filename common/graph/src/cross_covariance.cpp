@@ -243,9 +243,9 @@ MatrixXd CrossCovarianceSearch::run(NodeId c, NodeId d) {
   return E;
 }
 
-// E[X_a X_b^T] with a the node of larger depth: X_a = sum_i w(p_i, a) X_{p_i} + eta_a, and eta_a (the process noise
-// of a transition (22), the measurement noise of an update (23)) only reaches a's descendants, none of which is b
-// (a descendant has a larger depth), so E[X_a X_b^T] = sum_i w(p_i, a) E[X_{p_i} X_b^T]. Two distinct roots are
+// E[X_a X_b^T] with a the later node: X_a = sum_i w(p_i, a) X_{p_i} + eta_a, and eta_a (the process noise of a
+// transition (22), the measurement noise of an update (23)) only reaches a's descendants, none of which is b, so
+// E[X_a X_b^T] = sum_i w(p_i, a) E[X_{p_i} X_b^T]. Two distinct roots are
 // independent initial errors. Known pairs and memoized pairs end the expansion.
 class DepthOrderedSearch {
 public:
@@ -294,9 +294,13 @@ public:
   }
 
 private:
+  // The later node (time, then depth) is never an ancestor of the other: arcs never go back in time, and of two
+  // nodes at one time a descendant is deeper. Walking both threads back in time together meets the known pairs of
+  // the updates between them (their inputs are close in time) instead of walking one thread to its root.
   bool expands_a(NodeId a, NodeId b) const {
     const auto& A = g_.node(a);
     const auto& B = g_.node(b);
+    if (A.time != B.time) return A.time > B.time;
     if (A.depth != B.depth) return A.depth > B.depth;
     return !A.parents.empty();
   }

@@ -13,6 +13,7 @@
 
 #include <Eigen/Dense>
 #include <cstddef>
+#include <limits>
 #include <map>
 #include <optional>
 #include <utility>
@@ -58,10 +59,11 @@ struct CrossCovarianceStats {
 };
 
 /// How E[X_c X_d^T] is searched for in the two trees.
-///  - kDepthOrdered (the default, exact on every DAG): the trees are expanded one node at a time, always the node of
-///    larger depth (longest path from a root); such a node is never an ancestor of the other side's node, so the
-///    noise of its arcs is independent of it and no noise term (34)-(43) ever arises; pairs are memoized, known
-///    pairs (Definition 4) end the expansion as in Algorithm 2.
+///  - kDepthOrdered (the default, exact on every graph this class builds): the trees are expanded one node at a
+///    time, always the later one (by time, then by depth, the longest path from a root); arcs never go back in
+///    time, so that node is never an ancestor of the other side's and the noise of its arcs is independent of it:
+///    no noise term (34)-(43) ever arises. Pairs are memoized; known pairs (Definition 4) end the expansion as in
+///    Algorithm 2.
 ///  - kLevelSynchronous: Algorithms 1-3 as printed, both trees level by level with the noise terms of Algorithm 3.
 ///    Exact on the paper's scenarios (Corollary 3 holds, the example of section 7.1), not on every schedule: with
 ///    information sets inserted into the past it can count a known pair found through one member twice (see
@@ -81,11 +83,23 @@ public:
   NodeId add_information_set(int robot, double time, const Eigen::MatrixXd& P, const Transition& from_alpha,
                              const std::optional<Transition>& to_gamma);
   /// The update relation (23)-(24) of robot q: inputs[q_index] is q's own current information set (the latest node
-  /// of its thread, time > time of q's last update so the graph stays acyclic, 3.2.2). cross[i][j] = E[X_i X_j^T]
+  /// of its thread, time > time of q's last update so the graph stays acyclic, 3.2.2), no earlier than any other
+  /// input (arcs never go back in time). cross[i][j] = E[X_i X_j^T]
   /// among the inputs' priors (as computed by cross_covariance and broadcast in step 3 of Table 1); they are stored
   /// as known pairs, with the posterior's E[X_alpha X_alpha^T] and E[X_alpha X_beta_j^T] that (23) implies.
   NodeId add_update(int q_index, const std::vector<UpdateInput>& inputs, const Eigen::MatrixXd& K,
                     const std::vector<std::vector<Eigen::MatrixXd>>& cross);
+
+  /// Bounds the graph (section 5, "upon reaching full capacity"): every node before `cut` is evicted except the
+  /// heads of the threads and the evicted parents of what is kept, which stay as roots ("stubs") with their
+  /// covariance and, stored as known pairs, their cross-covariances with each other, computed before the eviction.
+  /// Arcs never go back in time (an update's inputs are no later than the updated robot's), so the noise of every
+  /// kept arc is independent of the stubs and every later cross-covariance is still exact. The price: information
+  /// sets before `cut` can no longer be added (locate() refuses them). Returns the number of nodes evicted.
+  std::size_t evict_before(double cut);
+  double cut() const { return cut_; }
+  /// The stubs' stored pairs (their count is what the eviction costs in memory).
+  std::size_t known_pairs() const;
 
   /// E[X_c X_d^T] on demand from the trees T_c and T_d (section 4).
   Eigen::MatrixXd cross_covariance(NodeId c, NodeId d, CrossCovarianceStats* stats = nullptr,
@@ -131,7 +145,11 @@ private:
   const Eigen::MatrixXd* known(NodeId a, NodeId b) const;
 
   int n_;
-  std::vector<Node> nodes_;
+  NodeId insert(Node v);
+
+  std::map<NodeId, Node> nodes_;  ///< by id; ids are never reused (evicted ones stay unknown)
+  NodeId next_id_ = 0;
+  double cut_ = -std::numeric_limits<double>::infinity();  ///< history before it was evicted
   std::map<int, std::vector<NodeId>> threads_;  ///< robot -> its nodes in time order (a posterior after its prior)
 
   friend class CrossCovarianceSearch;
