@@ -1,0 +1,564 @@
+#include "coopnav/graph/formation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "coopnav/graph/cooperative_graph.hpp"
+#include "coopnav/models/random.hpp"
+
+namespace coopnav::graph {
+
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::MatrixXd;
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+using I = ErrorIndex;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+constexpr double kDegPerHour = kDeg / 3600.0;
+constexpr double kMilliG = 9.81e-3;
+
+// Random streams of a run (models/random.hpp: one engine per (seed, robot, stream)).
+constexpr std::uint64_t kStreamInitialError = 1;  // initial navigation error of a robot
+constexpr std::uint64_t kStreamImuError = 2;      // constant drift and bias of a robot
+constexpr std::uint64_t kStreamScene = 3;         // the ground points
+constexpr std::uint64_t kStreamImages = 4;        // feature choice and pixel noise of update k: (k << 8) | 4
+
+Matrix3d so3_exp(const Vector3d& phi) {
+  const double a = phi.norm();
+  if (a < 1e-15) return Matrix3d::Identity() + skew(phi);
+  return Eigen::AngleAxisd(a, phi / a).toRotationMatrix();
+}
+
+/// An image of a robot: its navigation solution and covariance when taken, and the transition (22) from the
+/// robot's previous image (or its start): Phi = the product of the per-step exp(A dt) over the IMU steps flown.
+struct Mark {
+  long step = 0;
+  NavState nav;
+  Matrix15d P;
+  Matrix15d Phi_from_previous;
+};
+
+/// One robot's INS and error covariance. Q = 0: the IMU errors of Table 2 are constant (the states dd, db of (55)
+/// with dd' = db' = 0, (56)) and there is no white noise, so the covariance propagation P <- Phi P Phi^T is exact for
+/// the linear model; the update keeps P positive definite through the pixel noise.
+class Robot {
+public:
+  NavState est;
+  Matrix15d P = Matrix15d::Zero();
+
+  void propagate(const ImuReading& imu, double dt) {
+    // (56)-(57) with the attitude and compensated specific force at the start of the step.
+    const Matrix15d Phi = error_transition(error_dynamics(dcm_body_to_ned(est.euler), imu.accel - est.bias), dt);
+    est = strapdown_step(est, imu, dt);
+    P = Phi * P * Phi.transpose();
+    P = 0.5 * (P + P.transpose());
+    phi_since_mark_ = Phi * phi_since_mark_;
+  }
+  void mark(long step) {
+    if (!marks_.empty() && marks_.back().step == step) return;
+    marks_.push_back({step, est, P, phi_since_mark_});
+    phi_since_mark_.setIdentity();
+  }
+  const Mark& at(long step) const {
+    for (const Mark& m : marks_)
+      if (m.step == step) return m;
+    throw std::logic_error("formation: no image at step " + std::to_string(step));
+  }
+  /// Phi from the image at step a to the image at step b >= a: the marks in (a, b] composed.
+  Matrix15d transition(long a, long b) const {
+    Matrix15d Phi = Matrix15d::Identity();
+    for (const Mark& m : marks_)
+      if (m.step > a && m.step <= b) Phi = m.Phi_from_previous * Phi;
+    return Phi;
+  }
+
+private:
+  std::vector<Mark> marks_;
+  Matrix15d phi_since_mark_ = Matrix15d::Identity();
+};
+
+/// The information set of `robot` at its image `step` in the graph: inserted into its thread (section 6.1) with the
+/// transitions from the previous node and, when the thread goes on, to the next one. Graph times are IMU steps.
+NodeId information_set(CooperativeGraph& graph, int robot, const Robot& r, long step) {
+  const ThreadLocation loc = graph.locate(robot, static_cast<double>(step));
+  if (loc.existing) return *loc.existing;
+  const long alpha = std::lround(graph.time(loc.alpha));
+  const Transition from{r.transition(alpha, step), MatrixXd::Zero(15, 15)};
+  std::optional<Transition> to_gamma;
+  if (loc.gamma) to_gamma = Transition{r.transition(step, std::lround(graph.time(*loc.gamma))), MatrixXd::Zero(15, 15)};
+  return graph.add_information_set(robot, static_cast<double>(step), r.at(step).P, from, to_gamma);
+}
+
+/// The columns of linearize_three_view's D that belong to the pixels of view `view` (0, 1, 2), in its order.
+std::vector<int> noise_columns(const ThreeViewFeatures& f, int view) {
+  std::vector<int> cols;
+  int c = 0;
+  for (std::size_t k = 0; k < f.in_all.size(); ++k, c += 6) {
+    cols.push_back(c + 2 * view);
+    cols.push_back(c + 2 * view + 1);
+  }
+  for (std::size_t k = 0; k < f.in_23.size(); ++k, c += 4) {
+    if (view == 0) continue;
+    cols.push_back(c + 2 * (view - 1));
+    cols.push_back(c + 2 * (view - 1) + 1);
+  }
+  for (std::size_t k = 0; k < f.in_12.size(); ++k, c += 4) {
+    if (view == 2) continue;
+    cols.push_back(c + 2 * view);
+    cols.push_back(c + 2 * view + 1);
+  }
+  return cols;
+}
+
+/// Adds h to pixel coordinate j of the features, in the order of linearize_three_view's noise (D's columns).
+void perturb_pixel(ThreeViewFeatures& f, int j, double h) {
+  const int n_all = 6 * static_cast<int>(f.in_all.size()), n_23 = 4 * static_cast<int>(f.in_23.size());
+  if (j < n_all) {
+    f.in_all[static_cast<std::size_t>(j / 6)][static_cast<std::size_t>((j % 6) / 2)](j % 2) += h;
+  } else if (j < n_all + n_23) {
+    j -= n_all;
+    f.in_23[static_cast<std::size_t>(j / 4)][static_cast<std::size_t>((j % 4) / 2)](j % 2) += h;
+  } else {
+    j -= n_all + n_23;
+    f.in_12[static_cast<std::size_t>(j / 4)][static_cast<std::size_t>((j % 4) / 2)](j % 2) += h;
+  }
+}
+
+MatrixXd select_columns(const MatrixXd& D, const std::vector<int>& cols) {
+  MatrixXd out(D.rows(), static_cast<Eigen::Index>(cols.size()));
+  for (std::size_t k = 0; k < cols.size(); ++k) out.col(static_cast<Eigen::Index>(k)) = D.col(cols[k]);
+  return out;
+}
+
+}  // namespace
+
+Matrix15d RobotErrorSigmas::covariance() const {
+  Vector15d s;
+  s.segment<3>(I::kP).setConstant(position);
+  s.segment<3>(I::kV).setConstant(velocity);
+  s.segment<3>(I::kPsi).setConstant(attitude_deg * kDeg);
+  s.segment<3>(I::kD).setConstant(drift_deg_hr * kDegPerHour);
+  s.segment<3>(I::kB).setConstant(bias_mg * kMilliG);
+  return s.cwiseAbs2().asDiagonal();
+}
+
+PinholeCamera formation_downward_camera() {
+  PinholeCamera cam;  // f = 500 px, 640 x 480, principal point at the centre
+  // Camera axes in body axes: image x = body y (right wing), image y = -body x (backwards), optical axis = body z.
+  cam.C_body_cam << 0.0, -1.0, 0.0,  //
+      1.0, 0.0, 0.0,                 //
+      0.0, 0.0, 1.0;
+  return cam;
+}
+
+std::array<RobotErrorSigmas, 2> formation_table2() {
+  return {RobotErrorSigmas{10.0, 0.1, 0.1, 1.0, 1.0}, RobotErrorSigmas{100.0, 0.3, 0.1, 10.0, 10.0}};
+}
+
+std::vector<ThreeViewEvent> formation_default_schedule() {
+  // (t1, t2, t3): t3 8-12.5 s apart; t2 - t1 = 1.0, 1.5, 0.8, 1.2, 0.7, 1.6, 1.1, 0.9, 1.3 s;
+  // t3 - t2 = 2.4, 2.8, 2.2, 3.0, 2.5, 2.3, 2.9, 2.6, 3.1 s.
+  return {{8.6, 9.6, 12.0},   {17.2, 18.7, 21.5}, {29.5, 30.3, 32.5}, {39.3, 40.5, 43.5}, {50.8, 51.5, 54.0},
+          {58.6, 60.2, 62.5}, {71.5, 72.6, 75.5}, {82.5, 83.4, 86.0}, {90.6, 91.9, 95.0}};
+}
+
+FormationSimulation::FormationSimulation(FormationConfig config, std::uint64_t seed) : cfg_(std::move(config)), seed_(seed) {
+  for (int r = 0; r < 2; ++r) {
+    models::Rng rng(seed_, static_cast<std::uint64_t>(r), kStreamImuError);
+    const RobotErrorSigmas& s = cfg_.sigmas[static_cast<std::size_t>(r)];
+    for (int a = 0; a < 3; ++a) drift_[static_cast<std::size_t>(r)](a) = s.drift_deg_hr * kDegPerHour * rng.normal();
+    for (int a = 0; a < 3; ++a) bias_[static_cast<std::size_t>(r)](a) = s.bias_mg * kMilliG * rng.normal();
+  }
+  // Ground points along the corridor both robots overfly.
+  models::Rng rng(seed_, 0, kStreamScene);
+  const double north0 = -400.0, north1 = cfg_.speed * (cfg_.duration + cfg_.lead) + 400.0, half_width = 450.0;
+  const auto n = static_cast<long>(cfg_.landmark_density * (north1 - north0) * 2.0 * half_width);
+  landmarks_.reserve(static_cast<std::size_t>(std::max(0L, n)));
+  for (long k = 0; k < n; ++k) {
+    const double north = rng.uniform(north0, north1), east = rng.uniform(-half_width, half_width);
+    landmarks_.emplace_back(north, east, -rng.uniform(0.0, cfg_.relief));
+  }
+  std::sort(landmarks_.begin(), landmarks_.end(), [](const Vector3d& a, const Vector3d& b) { return a.x() < b.x(); });
+}
+
+NavState FormationSimulation::truth(int robot, double t) const {
+  NavState x;
+  x.p = Vector3d(cfg_.speed * (t + (robot == 0 ? cfg_.lead : 0.0)), 0.0, -cfg_.altitude);
+  x.v = Vector3d(cfg_.speed, 0.0, 0.0);
+  x.euler.setZero();
+  x.drift = drift_[static_cast<std::size_t>(robot)];
+  x.bias = bias_[static_cast<std::size_t>(robot)];
+  return x;
+}
+
+ThreeViewFeatures FormationSimulation::match(const std::array<NavState, 3>& views, double pixel_sigma,
+                                             std::uint64_t stream) {
+  models::Rng rng(seed_, 0, stream);
+  double lo = views[0].p.x(), hi = lo;
+  for (const NavState& v : views) {
+    lo = std::min(lo, v.p.x());
+    hi = std::max(hi, v.p.x());
+  }
+  const double reach = 2.0 * cfg_.altitude * std::max(cfg_.camera.width / cfg_.camera.fx, cfg_.camera.height / cfg_.camera.fy);
+  auto first = std::lower_bound(landmarks_.begin(), landmarks_.end(), lo - reach,
+                                [](const Vector3d& a, double x) { return a.x() < x; });
+  std::vector<std::array<Eigen::Vector2d, 3>> all;
+  std::vector<std::array<Eigen::Vector2d, 2>> in23, in12;
+  for (auto it = first; it != landmarks_.end() && it->x() <= hi + reach; ++it) {
+    std::array<std::optional<Eigen::Vector2d>, 3> px;
+    for (int v = 0; v < 3; ++v) px[static_cast<std::size_t>(v)] = cfg_.camera.project(views[static_cast<std::size_t>(v)], *it);
+    if (px[0] && px[1] && px[2]) {
+      all.push_back({*px[0], *px[1], *px[2]});
+    } else if (px[1] && px[2]) {
+      in23.push_back({*px[1], *px[2]});
+    } else if (px[0] && px[1]) {
+      in12.push_back({*px[0], *px[1]});
+    }
+  }
+  // A random subset of each kind (partial Fisher-Yates), then the pixel noise of every view of every chosen feature.
+  const auto choose = [&rng](auto& v, int max) {
+    const std::size_t m = std::min(v.size(), static_cast<std::size_t>(std::max(0, max)));
+    for (std::size_t k = 0; k < m; ++k) std::swap(v[k], v[k + rng.index(v.size() - k)]);
+    v.resize(m);
+  };
+  choose(all, cfg_.max_in_all);
+  choose(in23, cfg_.max_in_23);
+  choose(in12, cfg_.max_in_12);
+  const auto noisy = [&](auto& v) {
+    for (auto& f : v)
+      for (auto& uv : f) uv += pixel_sigma * Eigen::Vector2d(rng.normal(), rng.normal());
+  };
+  noisy(all);
+  noisy(in23);
+  noisy(in12);
+  ThreeViewFeatures out;
+  out.in_all = std::move(all);
+  out.in_23 = std::move(in23);
+  out.in_12 = std::move(in12);
+  return out;
+}
+
+FormationRun FormationSimulation::run(double sample_every) {
+  const double rate = cfg_.imu_rate, dt = 1.0 / rate;
+  const long K = std::lround(cfg_.duration * rate);
+  const auto step_of = [rate](double t) { return std::lround(t * rate); };
+  struct Event {
+    long s1, s2, s3;
+  };
+  std::vector<Event> events;
+  std::set<long> images[2];
+  for (const ThreeViewEvent& e : cfg_.schedule) {
+    const Event ev{step_of(e.t1), step_of(e.t2), step_of(e.t3)};
+    if (!(0 < ev.s1 && ev.s1 < ev.s2 && ev.s2 < ev.s3 && ev.s3 <= K)) {
+      throw std::invalid_argument("formation: an event needs 0 < t1 < t2 < t3 <= duration on the IMU grid");
+    }
+    if (!events.empty() && ev.s3 <= events.back().s3) throw std::invalid_argument("formation: events must be in t3 order");
+    events.push_back(ev);
+    images[0].insert(ev.s1);
+    images[0].insert(ev.s2);
+    images[1].insert(ev.s3);
+  }
+  std::set<long> sample_steps{0, K};
+  if (sample_every > 0.0)
+    for (long s = step_of(sample_every); s < K; s += std::max(1L, step_of(sample_every))) sample_steps.insert(s);
+
+  // Initial errors (Table 2): dP, dV, dPsi drawn, the estimate set from the truth by the conventions of inertial.hpp;
+  // the estimated drift and bias start at zero, so dd = d, db = b.
+  std::array<Robot, 2> robots;
+  CooperativeGraph graph(ErrorIndex::kDim);
+  std::array<ImuReading, 2> imu;
+  for (int r = 0; r < 2; ++r) {
+    const auto ri = static_cast<std::size_t>(r);
+    const RobotErrorSigmas& s = cfg_.sigmas[ri];
+    models::Rng rng(seed_, static_cast<std::uint64_t>(r), kStreamInitialError);
+    const NavState t0 = truth(r, 0.0);
+    Vector3d dP, dV, dPsi;
+    for (int a = 0; a < 3; ++a) dP(a) = s.position * rng.normal();
+    for (int a = 0; a < 3; ++a) dV(a) = s.velocity * rng.normal();
+    for (int a = 0; a < 3; ++a) dPsi(a) = s.attitude_deg * kDeg * rng.normal();
+    NavState& e = robots[ri].est;
+    e.p = t0.p + dP;
+    e.v = t0.v + dV;
+    e.euler = euler_of(so3_exp(-dPsi) * dcm_body_to_ned(t0.euler));  // C_true = exp([dPsi]x) C_est
+    e.drift.setZero();
+    e.bias.setZero();
+    robots[ri].P = s.covariance();
+    robots[ri].mark(0);
+    graph.add_thread(r, 0.0, robots[ri].P);
+    // The true body rate is zero and the true specific force -g (level, unaccelerated, flat non-rotating earth).
+    imu[ri].gyro = drift_[ri];
+    imu[ri].accel = Vector3d(0.0, 0.0, -kGravityNed.z()) + bias_[ri];
+  }
+  NavState ins_II = robots[1].est;  // robot II's INS had it never been updated
+
+  FormationRun out;
+  const auto sample = [&](long k, bool after_update) {
+    FormationSample s;
+    s.time = static_cast<double>(k) * dt;
+    s.after_update = after_update;
+    for (int r = 0; r < 2; ++r) {
+      const auto ri = static_cast<std::size_t>(r);
+      s.error[ri] = error_state(robots[ri].est, truth(r, s.time));
+      s.P[ri] = robots[ri].P;
+    }
+    s.inertial_error_II = error_state(ins_II, truth(1, s.time));
+    out.samples.push_back(s);
+  };
+
+  std::size_t next_event = 0;
+  long last_node_II = 0;
+  Vector15d last_error_II = error_state(robots[1].est, truth(1, 0.0));
+  for (long k = 0;; ++k) {
+    if (k > 0) {
+      if (images[0].count(k)) robots[0].mark(k);
+      if (images[1].count(k)) robots[1].mark(k);
+    }
+    const bool update_now = next_event < events.size() && events[next_event].s3 == k;
+    if (update_now && cfg_.cross != CrossCovarianceUse::kInertialOnly) {
+      const Event& ev = events[next_event];
+      sample(k, false);
+      FormationUpdateRecord rec;
+      rec.t1 = static_cast<double>(ev.s1) * dt;
+      rec.t2 = static_cast<double>(ev.s2) * dt;
+      rec.t3 = static_cast<double>(ev.s3) * dt;
+      rec.error_before = error_state(robots[1].est, truth(1, rec.t3));
+      // The error model's own prediction of that error: the transition (22) from robot II's previous node applied
+      // to the error it had there (a check of Phi, composed over the IMU steps flown, against the INS).
+      rec.predicted_before = robots[1].transition(last_node_II, ev.s3) * last_error_II;
+      // The images: robot I's at t1, t2 (its navigation solution then), robot II's now; features by identity.
+      const std::array<NavState, 3> true_views{truth(0, rec.t1), truth(0, rec.t2), truth(1, rec.t3)};
+      const ThreeViewFeatures features =
+          match(true_views, cfg_.pixel_sigma, models::streams::noise_stream(kStreamImages, next_event));
+      rec.n123 = static_cast<int>(features.in_all.size());
+      rec.n23 = static_cast<int>(features.in_23.size());
+      rec.n12 = static_cast<int>(features.in_12.size());
+      // Inputs of (23): robot II's information set now (q, the updated one), robot I's at t1 and t2, each with its
+      // H_i and the D_i, R_i of the pixels of its own image. The graph nodes and cross-covariances do not depend on
+      // the linearization point.
+      const std::array<NodeId, 3> nodes{information_set(graph, 1, robots[1], ev.s3), information_set(graph, 0, robots[0], ev.s1),
+                                        information_set(graph, 0, robots[0], ev.s2)};
+      const std::array<int, 3> view{2, 0, 1};
+      std::vector<MatrixXd> P(3);
+      for (std::size_t i = 0; i < 3; ++i) P[i] = graph.covariance(nodes[i]);
+      std::vector<std::vector<MatrixXd>> cross(3, std::vector<MatrixXd>(3, MatrixXd::Zero(15, 15)));
+      if (cfg_.cross == CrossCovarianceUse::kGraph) {
+        for (std::size_t i = 0; i < 3; ++i)
+          for (std::size_t j = i + 1; j < 3; ++j) {
+            cross[i][j] = graph.cross_covariance(nodes[i], nodes[j]);
+            cross[j][i] = cross[i][j].transpose();
+          }
+      }
+      // The error-state correction: X_hat estimates X = est - true (P, V), C_true = exp([dPsi]x) C_est,
+      // dd = d_true - d_est, db = b_true - b_est; the corrected solution removes it.
+      const NavState prior = robots[1].est;
+      const auto corrected = [&prior](const Vector15d& dX) {
+        NavState e = prior;
+        e.p -= dX.segment<3>(I::kP);
+        e.v -= dX.segment<3>(I::kV);
+        e.euler = euler_of(so3_exp(dX.segment<3>(I::kPsi)) * dcm_body_to_ned(e.euler));
+        e.drift += dX.segment<3>(I::kD);
+        e.bias += dX.segment<3>(I::kB);
+        return e;
+      };
+      // (87)-(89) linearized at robot I's solutions at t1, t2 and robot II's solution `ii`, with the pixels `f`; the
+      // gain for robot II alone (76)-(78).
+      const std::array<NavState, 3> robot_I_views{robots[0].at(ev.s1).nav, robots[0].at(ev.s2).nav, NavState{}};
+      const ThreeViewFeatures clean =
+          cfg_.linear_measurement >= 3 ? match(true_views, 0.0, models::streams::noise_stream(kStreamImages, next_event)) : features;
+      struct Linearized {
+        ThreeViewLinearization lin;
+        std::vector<UpdateInput> inputs;
+        MatrixXd K;
+      };
+      const auto linearize = [&](const ThreeViewFeatures& f, const NavState& ii) {
+        std::array<NavState, 3> at = robot_I_views;
+        at[2] = ii;
+        if (cfg_.linear_measurement >= 2) at = true_views;
+        Linearized out;
+        out.lin = linearize_three_view(at, cfg_.camera, cfg_.linear_measurement >= 3 ? clean : f);
+        out.inputs.resize(3);
+        for (std::size_t i = 0; i < 3; ++i) {
+          const MatrixXd D = select_columns(out.lin.D, noise_columns(f, view[i]));
+          out.inputs[i] = {nodes[i], out.lin.H[static_cast<std::size_t>(view[i])], D,
+                           cfg_.pixel_sigma * cfg_.pixel_sigma * MatrixXd::Identity(D.cols(), D.cols())};
+        }
+        out.K = partial_update_gain(0, out.inputs, P, cross);
+        if (cfg_.linear_measurement >= 2) {
+          // Diagnostics: z replaced by (89) at the true errors of the three solutions, plus the pixel noise's own
+          // effect on (87) at the true poses.
+          out.lin.z = linearize_three_view(true_views, cfg_.camera, f).z;
+          const std::array<const NavState*, 3> est{&robot_I_views[0], &robot_I_views[1], &prior};
+          for (std::size_t i = 0; i < 3; ++i) {
+            const auto v = static_cast<std::size_t>(view[i]);
+            out.lin.z += out.inputs[i].H * error_state(*est[v], true_views[v]);
+          }
+        }
+        return out;
+      };
+      // Iteration j (iterated EKF, Gauss-Newton on robot II's state only; iterations = 1 is the plain EKF): with
+      // robot II at prior - dX_j, z_j ~ H_q (X_q - dX_j) + sum_i H_i X_i + D v, so the measurement of the prior's
+      // error is z_j + H_q dX_j and dX_{j+1} = K_j (z_j + H_q dX_j).
+      Linearized L;
+      Eigen::VectorXd z;
+      Vector15d dX = Vector15d::Zero();
+      for (int it = 0; it < std::max(1, cfg_.iterations); ++it) {
+        L = linearize(features, corrected(dX));
+        z = L.lin.z + (cfg_.linear_measurement >= 2 ? Eigen::VectorXd::Zero(L.lin.z.size()) : Eigen::VectorXd(L.inputs[0].H * dX));
+        const Vector15d next = L.K * z;
+        const double step = (next - dX).cwiseQuotient(P[0].diagonal().cwiseSqrt()).cwiseAbs().maxCoeff();
+        dX = next;
+        rec.iterations = it + 1;
+        if (step < 1e-6) break;
+      }
+      if (cfg_.bias_compensation && cfg_.linear_measurement != 3) {
+        // The gain is built from the measured lines of sight, so K(v) is correlated with the noise D v in z (errors
+        // in variables): the correction K z has the mean E[K(v) z(v)] ~ sigma^2 sum_j (dK/dv_j) D_j to second order
+        // in the pixel noise, the sum over every pixel coordinate j. Subtract that estimate (at robot II's corrected
+        // solution). A pixel of the feature of row r changes only row r of the H_i and D, so with K = P_qz P_z^-1
+        // (76)-(78), dP_qz = c e_r^T, c = sum_i P_qi dh_i^T, and dP_z = e_r y + y^T e_r^T,
+        // y = sum_{(i,j) in (78)} dh_i P_ij H_j^T + sigma^2 dd D^T:
+        //   dK D_j = (c - K y^T) w_r - K_r (y w),  w = P_z^-1 D_j.
+        const std::array<NavState, 3> at = cfg_.linear_measurement >= 2
+                                                ? true_views
+                                                : std::array<NavState, 3>{robot_I_views[0], robot_I_views[1], corrected(dX)};
+        const Linearized base = linearize(features, at[2]);
+        const auto C = [&](std::size_t i, std::size_t j) -> const MatrixXd& { return i == j ? P[i] : cross[i][j]; };
+        const Eigen::Index m = base.lin.z.size();
+        MatrixXd Pz = MatrixXd::Zero(m, m);
+        for (std::size_t i = 0; i < 3; ++i) {
+          Pz += base.inputs[i].D * base.inputs[i].R * base.inputs[i].D.transpose();
+          for (std::size_t j = 0; j < 3; ++j)
+            if ((i == 0) == (j == 0)) Pz += base.inputs[i].H * C(i, j) * base.inputs[j].H.transpose();
+        }
+        const MatrixXd W = Pz.ldlt().solve(base.lin.D);  // P_z^-1 D_j for every column j
+        const double s2 = cfg_.pixel_sigma * cfg_.pixel_sigma, h = 1e-4;
+        Vector15d mean = Vector15d::Zero();
+        int row = 0, col = 0;
+        const auto one_feature = [&](ThreeViewFeatures single, int ncols) {
+          const ThreeViewLinearization l0 = linearize_three_view(at, cfg_.camera, single);
+          for (int k = 0; k < ncols; ++k) {
+            ThreeViewFeatures fk = single;
+            perturb_pixel(fk, k, h);
+            const ThreeViewLinearization l1 = linearize_three_view(at, cfg_.camera, fk);
+            std::array<Eigen::RowVectorXd, 3> dh;  // d(row r of H of input i)/dv, inputs ordered as `view`
+            for (std::size_t i = 0; i < 3; ++i) {
+              const auto v = static_cast<std::size_t>(view[i]);
+              dh[i] = (l1.H[v].row(0) - l0.H[v].row(0)) / h;
+            }
+            const Eigen::RowVectorXd dd = (l1.D.row(0) - l0.D.row(0)) / h;  // this feature's own columns
+            Vector15d c = Vector15d::Zero();
+            for (std::size_t i = 0; i < 3; ++i) c += C(0, i) * dh[i].transpose();
+            Eigen::RowVectorXd y = s2 * dd * base.lin.D.middleCols(col, ncols).transpose();
+            for (std::size_t i = 0; i < 3; ++i)
+              for (std::size_t j = 0; j < 3; ++j)
+                if ((i == 0) == (j == 0)) y += dh[i] * C(i, j) * base.inputs[j].H.transpose();
+            const Eigen::VectorXd w = W.col(col + k);
+            mean += (c - base.K * y.transpose()) * w(row) - base.K.col(row) * y.dot(w);
+          }
+          ++row;
+          col += ncols;
+        };
+        for (const auto& px : features.in_all) {
+          ThreeViewFeatures single;
+          single.in_all.push_back(px);
+          one_feature(single, 6);
+        }
+        for (const auto& px : features.in_23) {
+          ThreeViewFeatures single;
+          single.in_23.push_back(px);
+          one_feature(single, 4);
+        }
+        for (const auto& px : features.in_12) {
+          ThreeViewFeatures single;
+          single.in_12.push_back(px);
+          one_feature(single, 4);
+        }
+        rec.bias_compensation = s2 * mean;
+        dX -= rec.bias_compensation;
+      }
+      const std::vector<UpdateInput>& inputs = L.inputs;
+      const MatrixXd& Kg = L.K;
+      // The posterior relation (23)-(24) with the last linearization and gain into the graph.
+      const NodeId post = graph.add_update(0, inputs, Kg, cross);
+      // The innovation's own statistics (for the record): P_z with every cross term the variant believes in.
+      MatrixXd Pz = MatrixXd::Zero(z.size(), z.size());
+      for (std::size_t i = 0; i < 3; ++i) {
+        Pz += inputs[i].D * inputs[i].R * inputs[i].D.transpose();
+        for (std::size_t j = 0; j < 3; ++j) Pz += inputs[i].H * (i == j ? P[i] : cross[i][j]) * inputs[j].H.transpose();
+      }
+      rec.innovation_nis = z.dot(Pz.ldlt().solve(z));
+      rec.correction = dX;
+      NavState& e = robots[1].est;
+      e = corrected(dX);
+      robots[1].P = graph.covariance(post);
+      rec.error_after = error_state(e, truth(1, rec.t3));
+      last_node_II = ev.s3;
+      last_error_II = rec.error_after;
+      out.updates.push_back(rec);
+      sample(k, true);
+    } else if (sample_steps.count(k) || update_now) {
+      sample(k, false);
+    }
+    if (update_now) ++next_event;
+    if (k == K) break;
+    for (std::size_t r = 0; r < 2; ++r) robots[r].propagate(imu[r], dt);
+    ins_II = strapdown_step(ins_II, imu[1], dt);
+  }
+  return out;
+}
+
+std::vector<FormationRow> summarize(const std::vector<FormationRun>& runs) {
+  std::vector<FormationRow> rows;
+  if (runs.empty()) return rows;
+  const std::size_t m = runs.front().samples.size();
+  for (const FormationRun& r : runs)
+    if (r.samples.size() != m) throw std::invalid_argument("summarize: the runs have different samplings");
+  const double n = static_cast<double>(runs.size());
+  for (std::size_t k = 0; k < m; ++k) {
+    FormationRow row;
+    row.time = runs.front().samples[k].time;
+    row.after_update = runs.front().samples[k].after_update;
+    row.runs = static_cast<int>(runs.size());
+    Vector15d mean = Vector15d::Zero(), mean_I = Vector15d::Zero(), mean_ins = Vector15d::Zero(), var_P = Vector15d::Zero();
+    for (const FormationRun& r : runs) {
+      const FormationSample& s = r.samples[k];
+      mean += s.error[1] / n;
+      mean_I += s.error[0] / n;
+      mean_ins += s.inertial_error_II / n;
+      var_P += s.P[1].diagonal() / n;
+      const Vector3d e = s.error[1].segment<3>(I::kP);
+      row.nees_p_II += e.dot(s.P[1].block<3, 3>(I::kP, I::kP).ldlt().solve(e)) / n;
+    }
+    Vector15d var = Vector15d::Zero(), var_I = Vector15d::Zero(), var_ins = Vector15d::Zero();
+    const double dof = std::max(1.0, n - 1.0);
+    for (const FormationRun& r : runs) {
+      const FormationSample& s = r.samples[k];
+      var += (s.error[1] - mean).cwiseAbs2() / dof;
+      var_I += (s.error[0] - mean_I).cwiseAbs2() / dof;
+      var_ins += (s.inertial_error_II - mean_ins).cwiseAbs2() / dof;
+    }
+    row.mean_p_II = mean.segment<3>(I::kP);
+    row.sigma_p_II = var.segment<3>(I::kP).cwiseSqrt();
+    row.filter_p_II = var_P.segment<3>(I::kP).cwiseSqrt();
+    row.mean_v_II = mean.segment<3>(I::kV);
+    row.sigma_v_II = var.segment<3>(I::kV).cwiseSqrt();
+    row.filter_v_II = var_P.segment<3>(I::kV).cwiseSqrt();
+    row.sigma_p_I = var_I.segment<3>(I::kP).cwiseSqrt();
+    row.sigma_v_I = var_I.segment<3>(I::kV).cwiseSqrt();
+    row.sigma_p_ins_II = var_ins.segment<3>(I::kP).cwiseSqrt();
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace coopnav::graph
