@@ -26,3 +26,7 @@ target_compile_options(disc_vio_accuracy PRIVATE ${COOPNAV_WARNINGS})
 add_executable(vio_paper_tables vio_paper_tables.cpp)
 target_link_libraries(vio_paper_tables PRIVATE coopnav_vio_sim coopnav_io CLI11::CLI11)
 target_compile_options(vio_paper_tables PRIVATE ${COOPNAV_WARNINGS})
+# Indelman et al. (IJRR 2012) section 7.2: the two-robot formation Monte Carlo (common/graph/formation.hpp).
+add_executable(graph_formation graph_formation.cpp)
+target_link_libraries(graph_formation PRIVATE coopnav_graph coopnav_stats CLI11::CLI11)
+target_compile_options(graph_formation PRIVATE ${COOPNAV_WARNINGS})
