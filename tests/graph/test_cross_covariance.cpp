@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <map>
 
 #include "coopnav/graph/cooperative_graph.hpp"
@@ -400,4 +401,26 @@ TEST(CooperativeGraph, EvictionKeepsTheCrossCovariancesExact) {
   std::printf("with eviction: worst relative error %.3g, at most %zu nodes (>= %zu without)\n", worst, largest, without_eviction);
   EXPECT_LT(worst, 1e-9);
   EXPECT_LT(largest, without_eviction / 2);
+}
+
+// The schedule of section 7.2 (Figure 7's shape, our formation's times in tenths of a second): robot II updated at
+// t3 with robot I's images at t1 < t2 < t3, robot I never updated. There Corollary 3 holds, and Algorithms 1-3 as
+// printed are exact too.
+TEST(CrossCovariance, LevelSynchronousIsExactOnTheFormationSchedule) {
+  const int I = 0, II = 1;
+  const std::vector<std::array<int, 3>> schedule{{86, 96, 120},  {172, 187, 215}, {295, 303, 325},
+                                                 {393, 405, 435}, {508, 515, 540}, {586, 602, 625},
+                                                 {715, 726, 755}, {825, 834, 860}, {906, 919, 950}};
+  Scenario s(2, 6, 72);
+  std::vector<double> errors;
+  s.compare_level_synchronous(&errors);
+  double worst = 0.0;
+  for (const auto& [t1, t2, t3] : schedule) {
+    while (s.now() < t3) s.tick();
+    worst = std::max(worst, s.update(II, {{I, t1}, {I, t2}}, nullptr));
+  }
+  ASSERT_EQ(errors.size(), schedule.size() * 6);
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(*std::max_element(errors.begin(), errors.end()), 1e-9);
+  EXPECT_GE(*std::min_element(errors.begin(), errors.end()), 0.0);  // no search outgrew its bound
 }
