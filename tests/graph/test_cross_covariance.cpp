@@ -292,7 +292,7 @@ TEST(CrossCovariance, ExampleOfSection71) {
 }
 
 // Algorithms 1-3 as printed (kLevelSynchronous) on the same kind of schedules, shorter: how often it is exact. Its
-// failures are the double count described in cross_covariance.cpp; the test asserts only that the exact search
+// failures are the double count described in docs/GRAPH.md; the test asserts only that the exact search
 // stays exact alongside and that the printed algorithm is exact on most pairs (it is on the paper's scenarios).
 TEST(CrossCovariance, LevelSynchronousOnRandomSchedules) {
   std::vector<double> errors;

@@ -1,6 +1,8 @@
-// Algorithms 1-3 of Indelman et al. (IJRR 2012), section 4: E[X_c X_d^T] on demand from the inverse trees T_c and
-// T_d of the graph. The trees are built lazily, one occurrence (a path to the leaf) at a time, and shared by the
-// three algorithms.
+// The cross-covariance on demand of Indelman et al. (IJRR 2012), section 4, two ways (CrossCovarianceMethod):
+// DepthOrderedSearch (exact, the default; at the end of the file) and CrossCovarianceSearch, Algorithms 1-3 as
+// printed: E[X_c X_d^T] from the inverse trees T_c and T_d, built lazily one occurrence (a path to the leaf) at a
+// time and shared by the three algorithms. The printed algorithm can count a known pair twice when information
+// sets were inserted into the past (docs/GRAPH.md gives the smallest case found).
 //
 // Two details the paper leaves implicit, made explicit here:
 //  - a root of G (the start of a thread) that is reached before the other tree's top is carried to the next level
