@@ -8,6 +8,7 @@ add_library(coopnav_graph
   src/error_ledger.cpp
   src/cooperative_graph.cpp
   src/cross_covariance.cpp
+  src/graph_protocol.cpp
   src/formation.cpp)
 target_include_directories(coopnav_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coopnav_graph PUBLIC coopnav_models Eigen3::Eigen)

@@ -207,6 +207,7 @@ NodeId CooperativeGraph::add_update(int q_index, const std::vector<UpdateInput>&
     node(a).known[inputs[i].prior] = P_alpha_beta[i];
   }
   threads_[q].push_back(a);
+  ++updates_;
   return a;
 }
 
@@ -283,6 +284,7 @@ std::size_t CooperativeGraph::digest() const {
     mix(M.data(), sizeof(double) * static_cast<std::size_t>(M.size()));
   };
   mix(&cut_, sizeof cut_);
+  mix(&updates_, sizeof updates_);
   for (const auto& [id, v] : nodes_) {
     mix(&id, sizeof id);
     mix(&v.robot, sizeof v.robot);

@@ -13,6 +13,7 @@
 
 #include <Eigen/Dense>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <optional>
@@ -110,6 +111,8 @@ public:
   double time(NodeId a) const { return node(a).time; }
   bool is_posterior(NodeId a) const { return node(a).posterior; }
   std::size_t size() const { return nodes_.size(); }
+  /// Update relations added so far.
+  std::uint64_t updates() const { return updates_; }
   int state_dim() const { return n_; }
   std::vector<NodeId> parents_of(NodeId a) const {
     std::vector<NodeId> p;
@@ -149,6 +152,7 @@ private:
 
   std::map<NodeId, Node> nodes_;  ///< by id; ids are never reused (evicted ones stay unknown)
   NodeId next_id_ = 0;
+  std::uint64_t updates_ = 0;
   double cut_ = -std::numeric_limits<double>::infinity();  ///< history before it was evicted
   std::map<int, std::vector<NodeId>> threads_;  ///< robot -> its nodes in time order (a posterior after its prior)
 

@@ -1,0 +1,75 @@
+#include "coopnav/graph/graph_protocol.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace coopnav::graph {
+
+using Eigen::MatrixXd;
+
+namespace {
+
+std::vector<NodeId> insert_sets(CooperativeGraph& g, const std::vector<ParticipantMsg>& participants) {
+  std::vector<NodeId> nodes;
+  for (std::size_t i = 0; i < participants.size(); ++i) {
+    const InformationSetMsg& s = participants[i].set;
+    try {
+      nodes.push_back(g.add_information_set(s.robot, s.t, s.P, s.from_alpha, s.to_gamma));
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("participant " + std::to_string(i) + ": " + e.what());
+    }
+    for (std::size_t j = 0; j + 1 < nodes.size(); ++j)
+      if (nodes[j] == nodes.back()) throw std::invalid_argument("participant " + std::to_string(i) + " repeats participant " + std::to_string(j));
+  }
+  return nodes;
+}
+
+std::vector<UpdateInput> inputs_of(const std::vector<ParticipantMsg>& participants, const std::vector<NodeId>& nodes) {
+  std::vector<UpdateInput> in;
+  for (std::size_t i = 0; i < participants.size(); ++i) in.push_back({nodes[i], participants[i].H, participants[i].D, participants[i].R});
+  return in;
+}
+
+}  // namespace
+
+GraphUpdateMsg perform_update(CooperativeGraph& graph, const std::vector<ParticipantMsg>& participants) {
+  if (participants.size() < 2) throw std::invalid_argument("perform_update: a multi-robot update needs at least two information sets");
+  CooperativeGraph g = graph;  // all or nothing
+  GraphUpdateMsg m;
+  m.index = g.updates();
+  m.participants = participants;
+  const std::vector<NodeId> nodes = insert_sets(g, participants);
+  const std::size_t r = nodes.size();
+  std::vector<MatrixXd> P(r);
+  m.cross.assign(r, std::vector<MatrixXd>(r));
+  for (std::size_t i = 0; i < r; ++i) {
+    P[i] = g.covariance(nodes[i]);
+    for (std::size_t j = 0; j < r; ++j)
+      if (j != i) m.cross[i][j] = j < i ? MatrixXd(m.cross[j][i].transpose()) : g.cross_covariance(nodes[i], nodes[j]);
+  }
+  const std::vector<UpdateInput> in = inputs_of(participants, nodes);
+  m.K = partial_update_gain(0, in, P, m.cross);
+  g.add_update(0, in, m.K, m.cross);
+  graph = std::move(g);
+  return m;
+}
+
+NodeId apply_update(CooperativeGraph& graph, const GraphUpdateMsg& m) {
+  const std::string who = "graph update " + std::to_string(m.index) + ": ";
+  if (m.index != graph.updates()) {
+    throw std::invalid_argument(who + (m.index < graph.updates() ? "already applied (this graph has " : "out of order (this graph has ") +
+                                std::to_string(graph.updates()) + " updates)");
+  }
+  if (m.participants.size() < 2) throw std::invalid_argument(who + "fewer than two participants");
+  CooperativeGraph g = graph;
+  try {
+    const std::vector<NodeId> nodes = insert_sets(g, m.participants);
+    const NodeId post = g.add_update(0, inputs_of(m.participants, nodes), m.K, m.cross);
+    graph = std::move(g);
+    return post;
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(who + e.what());
+  }
+}
+
+}  // namespace coopnav::graph
