@@ -19,10 +19,11 @@ add_library(coopnav_protocol STATIC
   src/cec_vio_node.cpp
   src/disc_vio_node.cpp
   src/vio_convert.cpp
+  src/graph_convert.cpp
   src/fusion_center_node.cpp
   src/gate_report.cpp
   src/team_runner.cpp)
 target_include_directories(coopnav_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(coopnav_protocol PUBLIC coopnav_data coopnav_convert coopnav_estimation coopnav_vio coopnav_transport coopnav_sim coopnav_models
+target_link_libraries(coopnav_protocol PUBLIC coopnav_data coopnav_convert coopnav_estimation coopnav_vio coopnav_graph coopnav_transport coopnav_sim coopnav_models
   PRIVATE spdlog::spdlog)
 target_compile_options(coopnav_protocol PRIVATE ${COOPNAV_WARNINGS})

@@ -65,6 +65,8 @@ public:
     m.robot = i;
     m.t = t;
     const int ta = static_cast<int>(g.time(loc.alpha));
+    m.t_alpha = ta;
+    if (loc.gamma) m.t_gamma = g.time(*loc.gamma);
     m.from_alpha = transition(i, ta, t);
     m.P = m.from_alpha.Phi * g.covariance(loc.alpha) * m.from_alpha.Phi.transpose() + m.from_alpha.Q;
     if (loc.gamma) m.to_gamma = transition(i, t, static_cast<int>(g.time(*loc.gamma)));
@@ -171,6 +173,9 @@ TEST(GraphProtocol, RefusesBadBroadcastsAndStaysUntouched) {
   m = good;
   m.participants.resize(1);
   refused(m, "fewer than two");
+  m = good;
+  m.participants[1].set.t_alpha = 0.5;  // placed after another node than in this copy: the copies diverged
+  refused(m, "does not fit this copy");
   // The good one is accepted, once.
   EXPECT_NO_THROW(apply_update(g, good));
   EXPECT_NE(g.digest(), digest);

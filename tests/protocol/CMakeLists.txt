@@ -4,5 +4,5 @@ coopnav_add_gtest(NAME test_protocol_faults SOURCES test_protocol_faults.cpp
   LIBS coopnav_protocol coopnav_io LABELS protocol)
 coopnav_add_gtest(NAME test_protocol_deaths SOURCES test_protocol_deaths.cpp
   LIBS coopnav_protocol coopnav_io LABELS protocol)
-coopnav_add_gtest(NAME test_protocol_parts SOURCES test_protocol_parts.cpp
+coopnav_add_gtest(NAME test_protocol_parts SOURCES test_protocol_parts.cpp test_graph_convert.cpp
   LIBS coopnav_protocol LABELS protocol)

@@ -14,6 +14,15 @@ std::vector<NodeId> insert_sets(CooperativeGraph& g, const std::vector<Participa
   for (std::size_t i = 0; i < participants.size(); ++i) {
     const InformationSetMsg& s = participants[i].set;
     try {
+      const ThreadLocation loc = g.locate(s.robot, s.t);
+      if (!loc.existing) {
+        const std::optional<double> t_gamma = loc.gamma ? std::optional<double>(g.time(*loc.gamma)) : std::nullopt;
+        if (g.time(loc.alpha) != s.t_alpha || t_gamma != s.t_gamma) {
+          throw std::invalid_argument("it does not fit this copy of the graph: robot " + std::to_string(s.robot) + " at t=" +
+                                      std::to_string(s.t) + " goes after t=" + std::to_string(g.time(loc.alpha)) +
+                                      " here, after t=" + std::to_string(s.t_alpha) + " in the message");
+        }
+      }
       nodes.push_back(g.add_information_set(s.robot, s.t, s.P, s.from_alpha, s.to_gamma));
     } catch (const std::exception& e) {
       throw std::invalid_argument("participant " + std::to_string(i) + ": " + e.what());

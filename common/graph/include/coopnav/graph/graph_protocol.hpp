@@ -23,6 +23,8 @@ struct InformationSetMsg {
   int robot = -1;
   double t = 0.0;
   Eigen::MatrixXd P;                   ///< E[X_i(t_i) X_i(t_i)^T]
+  double t_alpha = 0.0;                ///< where the sender placed it: after its node at t_alpha ...
+  std::optional<double> t_gamma;       ///< ... and before its node at t_gamma (a copy that disagrees refuses it)
   Transition from_alpha;               ///< alpha -> beta (alpha: the thread's last node before t)
   std::optional<Transition> to_gamma;  ///< beta -> gamma, when the thread goes on past t
 };
