@@ -65,6 +65,48 @@ void print_table(const std::vector<FormationRow>& rows, int first, int last, con
   }
 }
 
+constexpr double kRadToDeg = 57.29577951308232;
+constexpr double kMg = 9.81e-3;
+
+/// Section 7.3 (Figs. 13-16): the graph method and the fixed-lag centralized smoother side by side.
+void print_comparison(const std::vector<FormationRow>& g, const std::vector<FormationRow>& s, int first, int last, const char* what) {
+  const int n = last - first + 1;
+  const double lo = coopnav::stats::chi2_quantile(0.025, 3.0 * n) / n, hi = coopnav::stats::chi2_quantile(0.975, 3.0 * n) / n;
+  const auto flag = [&](double v) { return (v < lo || v > hi) ? " *" : ""; };
+  std::printf("\n### %s: seeds %d-%d (%d runs). G = graph method (robot II only, (76)-(78)), S = fixed-lag smoother (61)-(63)\n\n",
+              what, first, last, n);
+  std::printf("Robot II position error sigma over runs (m) and position NEES (95%% bounds [%.2f, %.2f]); robot I position NEES\n\n", lo, hi);
+  std::printf("| t (s) | | G sigma N | S sigma N | G sigma E | S sigma E | G sigma D | S sigma D | G filt N | S filt N | G NEES II | S NEES II | G NEES I | S NEES I |\n");
+  std::printf("|---:|:--|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    const FormationRow &a = g[k], &b = s[k];
+    std::printf("| %.1f | %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.2f%s | %.2f%s | %.2f%s | %.2f%s |\n", a.time,
+                a.after_update ? "+" : " ", a.sigma_p_II.x(), b.sigma_p_II.x(), a.sigma_p_II.y(), b.sigma_p_II.y(), a.sigma_p_II.z(),
+                b.sigma_p_II.z(), a.filter_p_II.x(), b.filter_p_II.x(), a.nees_p_II, flag(a.nees_p_II), b.nees_p_II, flag(b.nees_p_II),
+                a.nees_p_I, flag(a.nees_p_I), b.nees_p_I, flag(b.nees_p_I));
+  }
+  std::printf("\nRobot II Euler-angle error sigma (deg) and accelerometer-bias error sigma (mg) over runs\n\n");
+  std::printf("| t (s) | | G phi | S phi | G theta | S theta | G psi | S psi | G b_x | S b_x | G b_y | S b_y | G b_z | S b_z |\n");
+  std::printf("|---:|:--|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    const FormationRow &a = g[k], &b = s[k];
+    std::printf("| %.1f | %s | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", a.time,
+                a.after_update ? "+" : " ", kRadToDeg * a.sigma_psi_II.x(), kRadToDeg * b.sigma_psi_II.x(),
+                kRadToDeg * a.sigma_psi_II.y(), kRadToDeg * b.sigma_psi_II.y(), kRadToDeg * a.sigma_psi_II.z(),
+                kRadToDeg * b.sigma_psi_II.z(), a.sigma_b_II.x() / kMg, b.sigma_b_II.x() / kMg, a.sigma_b_II.y() / kMg,
+                b.sigma_b_II.y() / kMg, a.sigma_b_II.z() / kMg, b.sigma_b_II.z() / kMg);
+  }
+  std::printf("\nRobot I velocity error sigma over runs and filter sigma (m/s)\n\n");
+  std::printf("| t (s) | | G VN | S VN | G VE | S VE | G VD | S VD | G filt VN | S filt VN | G filt VD | S filt VD |\n");
+  std::printf("|---:|:--|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    const FormationRow &a = g[k], &b = s[k];
+    std::printf("| %.1f | %s | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f |\n", a.time, a.after_update ? "+" : " ",
+                a.sigma_v_I.x(), b.sigma_v_I.x(), a.sigma_v_I.y(), b.sigma_v_I.y(), a.sigma_v_I.z(), b.sigma_v_I.z(), a.filter_v_I.x(),
+                b.filter_v_I.x(), a.filter_v_I.z(), b.filter_v_I.z());
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -72,7 +114,7 @@ int main(int argc, char** argv) {
   int first = 1, split = 50, last = 100;
   double sample_every = 10.0, imu_rate = 100.0;
   std::string variant = "all";
-  int iterations = 1, linear = 0;
+  int iterations = 1, linear = 0, window = 30;
   bool velocity = true, diagnostics = false;
   app.add_option("--first", first, "first seed")->check(CLI::PositiveNumber);
   app.add_option("--split", split, "last seed of the tuning part (the rest is reported as held out)");
@@ -80,8 +122,10 @@ int main(int argc, char** argv) {
   app.add_option("--sample-every", sample_every, "s between the samples besides the updates")->check(CLI::PositiveNumber);
   app.add_option("--imu-rate", imu_rate, "Hz")->check(CLI::PositiveNumber);
   app.add_option("--variant", variant, "graph (with the bias compensation), neglect (cross-covariances neglected, with the "
-                 "compensation), plain (graph, plain EKF without the compensation) or all")
-      ->check(CLI::IsMember({"graph", "neglect", "plain", "all"}));
+                 "compensation), plain (graph, plain EKF without the compensation), smoother (section 7.3's fixed-lag centralized smoother, with the "
+                 "compensation), all (the four), or compare (graph and smoother side by side, Figs. 13-16)")
+      ->check(CLI::IsMember({"graph", "neglect", "plain", "smoother", "all", "compare"}));
+  app.add_option("--window", window, "smoother lag w: clones kept per robot (at its image times)")->check(CLI::PositiveNumber);
   app.add_option("--iterations", iterations, "linearizations per update (1 = EKF, more = iterated)")->check(CLI::PositiveNumber);
   app.add_option("--linear-measurement", linear, "diagnostic: 2 = z by (89) at the true errors, 3 = also H, D from noise-free lines of sight")
       ->check(CLI::Range(0, 3));
@@ -94,6 +138,7 @@ int main(int argc, char** argv) {
   cfg.imu_rate = imu_rate;
   cfg.iterations = iterations;
   cfg.linear_measurement = linear;
+  cfg.smoother_window = window;
   std::printf("# Section 7.2 formation: %.0f m/s north at %.0f m, robot I %.1f s ahead, IMU %.0f Hz, %.0f s, camera f=%.0f px %dx%d, "
               "%.1f px noise, up to %d/%d/%d features N123/N23/N12\n",
               cfg.speed, cfg.altitude, cfg.lead, cfg.imu_rate, cfg.duration, cfg.camera.fx, cfg.camera.width, cfg.camera.height,
@@ -102,10 +147,27 @@ int main(int argc, char** argv) {
   for (const auto& e : cfg.schedule) std::printf(" (%.1f, %.1f, %.1f)", e.t1, e.t2, e.t3);
   std::printf("\n# '+' = just after robot II's update at that time; '*' = NEES outside its 95%% bounds\n");
 
+  if (variant == "compare") {
+    const std::pair<int, int> parts[2] = {{first, split}, {split + 1, last}};
+    for (int p = 0; p < 2; ++p) {
+      const auto [a, b] = parts[p];
+      if (a > b) continue;
+      double sg = 0.0, ss = 0.0;
+      cfg.cross = CrossCovarianceUse::kGraph;
+      const auto g = coopnav::graph::summarize(monte_carlo(cfg, a, b, sample_every, &sg));
+      cfg.cross = CrossCovarianceUse::kFixedLagSmoother;
+      const auto s = coopnav::graph::summarize(monte_carlo(cfg, a, b, sample_every, &ss));
+      print_comparison(g, s, a, b, p == 0 ? "graph vs smoother, bias compensation (tuning seeds)" : "graph vs smoother, bias compensation (HELD OUT)");
+      std::printf("\n(%.1f s graph, %.1f s smoother for %d runs)\n", sg, ss, b - a + 1);
+    }
+    return 0;
+  }
   std::vector<Variant> variants;
   if (variant == "graph" || variant == "all") variants.push_back({"graph cross-covariances, bias compensation", CrossCovarianceUse::kGraph, true});
   if (variant == "neglect" || variant == "all") variants.push_back({"cross-covariances neglected, bias compensation", CrossCovarianceUse::kNeglect, true});
   if (variant == "plain" || variant == "all") variants.push_back({"graph cross-covariances, plain EKF (no compensation)", CrossCovarianceUse::kGraph, false});
+  if (variant == "smoother" || variant == "all")
+    variants.push_back({"fixed-lag centralized smoother, bias compensation", CrossCovarianceUse::kFixedLagSmoother, true});
   for (const Variant& var : variants) {
     cfg.cross = var.use;
     cfg.bias_compensation = var.compensate;

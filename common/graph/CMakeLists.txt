@@ -8,7 +8,8 @@ add_library(coopnav_graph
   src/error_ledger.cpp
   src/cooperative_graph.cpp
   src/cross_covariance.cpp
-  src/formation.cpp)
+  src/formation.cpp
+  src/fixed_lag_smoother.cpp)
 target_include_directories(coopnav_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coopnav_graph PUBLIC coopnav_models Eigen3::Eigen)
 target_compile_options(coopnav_graph PRIVATE ${COOPNAV_WARNINGS})

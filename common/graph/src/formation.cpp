@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "coopnav/graph/cooperative_graph.hpp"
+#include "coopnav/graph/fixed_lag_smoother.hpp"
 #include "coopnav/models/random.hpp"
 
 namespace coopnav::graph {
@@ -56,13 +57,15 @@ public:
   NavState est;
   Matrix15d P = Matrix15d::Zero();
 
-  void propagate(const ImuReading& imu, double dt) {
+  /// One IMU step; returns its Phi.
+  Matrix15d propagate(const ImuReading& imu, double dt) {
     // (56)-(57) with the attitude and compensated specific force at the start of the step.
     const Matrix15d Phi = error_transition(error_dynamics(dcm_body_to_ned(est.euler), imu.accel - est.bias), dt);
     est = strapdown_step(est, imu, dt);
     P = Phi * P * Phi.transpose();
     P = 0.5 * (P + P.transpose());
     phi_since_mark_ = Phi * phi_since_mark_;
+    return Phi;
   }
   void mark(long step) {
     if (!marks_.empty() && marks_.back().step == step) return;
@@ -138,6 +141,74 @@ MatrixXd select_columns(const MatrixXd& D, const std::vector<int>& cols) {
   MatrixXd out(D.rows(), static_cast<Eigen::Index>(cols.size()));
   for (std::size_t k = 0; k < cols.size(); ++k) out.col(static_cast<Eigen::Index>(k)) = D.col(cols[k]);
   return out;
+}
+
+
+/// K = P H^T (H P H^T + D R D^T)^-1 of the augmented state (the smoother's gain, fixed_lag_smoother.hpp).
+MatrixXd smoother_gain(const MatrixXd& P, const std::vector<FixedLagSmoother::Term>& terms, const MatrixXd& DRDt) {
+  MatrixXd PHt = MatrixXd::Zero(P.rows(), DRDt.rows());
+  for (const auto& t : terms) PHt += P.middleCols(15 * t.block, 15) * t.H.transpose();
+  MatrixXd S = DRDt;
+  for (const auto& t : terms) S += t.H * PHt.middleRows(15 * t.block, 15);
+  return S.ldlt().solve(PHt.transpose()).transpose();
+}
+
+/// The errors-in-variables mean E[K(v) z(v)] / sigma^2 of the smoother's correction, to second order in the pixel
+/// noise, with the derivation of the graph path in run() (there for robot II's gain (76)-(78)) applied to the gain
+/// of the augmented state: per pixel coordinate j of the feature of row r, c = sum_i P_{X,i} dh_i^T,
+/// y = sum_{i,j} dh_i P_ij H_j^T + sigma^2 dd D^T (every pair: the smoother knows every cross-covariance),
+/// dK D_j = (c - K y^T) w_r - K_r (y w), w = P_z^-1 D_j. Returns sigma^2 times the sum (the whole augmented state).
+Eigen::VectorXd smoother_bias_mean(const MatrixXd& P, const std::array<int, 3>& blk, const std::array<NavState, 3>& at,
+                                   const PinholeCamera& camera, const ThreeViewFeatures& features, double s2) {
+  const ThreeViewLinearization base = linearize_three_view(at, camera, features);
+  const Eigen::Index m = base.z.size(), n = P.rows();
+  MatrixXd PHt = MatrixXd::Zero(n, m);
+  for (std::size_t v = 0; v < 3; ++v) PHt += P.middleCols(15 * blk[v], 15) * base.H[v].transpose();
+  MatrixXd Pz = s2 * base.D * base.D.transpose();
+  for (std::size_t v = 0; v < 3; ++v) Pz += base.H[v] * PHt.middleRows(15 * blk[v], 15);
+  const Eigen::LDLT<MatrixXd> ldlt(Pz);
+  const MatrixXd K = ldlt.solve(PHt.transpose()).transpose();
+  const MatrixXd W = ldlt.solve(base.D);
+  const double h = 1e-4;
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(n);
+  int row = 0, col = 0;
+  const auto one_feature = [&](const ThreeViewFeatures& single, int ncols) {
+    const ThreeViewLinearization l0 = linearize_three_view(at, camera, single);
+    for (int k = 0; k < ncols; ++k) {
+      ThreeViewFeatures fk = single;
+      perturb_pixel(fk, k, h);
+      const ThreeViewLinearization l1 = linearize_three_view(at, camera, fk);
+      std::array<Eigen::RowVectorXd, 3> dh;
+      for (std::size_t v = 0; v < 3; ++v) dh[v] = (l1.H[v].row(0) - l0.H[v].row(0)) / h;
+      const Eigen::RowVectorXd dd = (l1.D.row(0) - l0.D.row(0)) / h;
+      Eigen::VectorXd c = Eigen::VectorXd::Zero(n);
+      Eigen::RowVectorXd y = s2 * dd * base.D.middleCols(col, ncols).transpose();
+      for (std::size_t v = 0; v < 3; ++v) {
+        c += P.middleCols(15 * blk[v], 15) * dh[v].transpose();
+        y += dh[v] * PHt.middleRows(15 * blk[v], 15);
+      }
+      const Eigen::VectorXd w = W.col(col + k);
+      mean += (c - K * y.transpose()) * w(row) - K.col(row) * y.dot(w);
+    }
+    ++row;
+    col += ncols;
+  };
+  for (const auto& px : features.in_all) {
+    ThreeViewFeatures single;
+    single.in_all.push_back(px);
+    one_feature(single, 6);
+  }
+  for (const auto& px : features.in_23) {
+    ThreeViewFeatures single;
+    single.in_23.push_back(px);
+    one_feature(single, 4);
+  }
+  for (const auto& px : features.in_12) {
+    ThreeViewFeatures single;
+    single.in_12.push_back(px);
+    one_feature(single, 4);
+  }
+  return s2 * mean;
 }
 
 }  // namespace
@@ -300,6 +371,13 @@ FormationRun FormationSimulation::run(double sample_every) {
     imu[ri].accel = Vector3d(0.0, 0.0, -kGravityNed.z()) + bias_[ri];
   }
   NavState ins_II = robots[1].est;  // robot II's INS had it never been updated
+  std::optional<FixedLagSmoother> smoother;
+  if (cfg_.cross == CrossCovarianceUse::kFixedLagSmoother) {
+    if (cfg_.linear_measurement != 0 || cfg_.iterations != 1)
+      throw std::invalid_argument("formation: the fixed-lag smoother is a plain EKF (no iterations, no linear_measurement diagnostics)");
+    smoother.emplace(std::vector<NavState>{robots[0].est, robots[1].est}, std::vector<Matrix15d>{robots[0].P, robots[1].P},
+                     cfg_.smoother_window);
+  }
 
   FormationRun out;
   const auto sample = [&](long k, bool after_update) {
@@ -315,6 +393,64 @@ FormationRun FormationSimulation::run(double sample_every) {
     out.samples.push_back(s);
   };
 
+
+  // Section 7.3: the three-view measurement (79)-(89) of robot I's clones at t1, t2 and robot II's current state is
+  // one EKF update of the augmented state (61)-(62), which corrects both robots (and every clone).
+  const auto smoother_update = [&](const Event& ev, std::size_t index, long k) {
+    sample(k, false);
+    FormationUpdateRecord rec;
+    rec.t1 = static_cast<double>(ev.s1) * dt;
+    rec.t2 = static_cast<double>(ev.s2) * dt;
+    rec.t3 = static_cast<double>(ev.s3) * dt;
+    rec.error_before = error_state(robots[1].est, truth(1, rec.t3));
+    const std::array<NavState, 3> true_views{truth(0, rec.t1), truth(0, rec.t2), truth(1, rec.t3)};
+    const ThreeViewFeatures features = match(true_views, cfg_.pixel_sigma, models::streams::noise_stream(kStreamImages, index));
+    rec.n123 = static_cast<int>(features.in_all.size());
+    rec.n23 = static_cast<int>(features.in_23.size());
+    rec.n12 = static_cast<int>(features.in_12.size());
+    // The blocks of the three views: robot I's clones at t1, t2 (throws if the lag does not reach them), robot II now.
+    const std::array<int, 3> blk{smoother->clone_block(0, ev.s1), smoother->clone_block(0, ev.s2), smoother->current_block(1)};
+    const auto nav_of = [&](int b) { return smoother->blocks()[static_cast<std::size_t>(b)].nav; };
+    const std::array<NavState, 3> at{nav_of(blk[0]), nav_of(blk[1]), nav_of(blk[2])};
+    const double s2 = cfg_.pixel_sigma * cfg_.pixel_sigma;
+    const auto terms_of = [&](const ThreeViewLinearization& lin) {
+      std::vector<FixedLagSmoother::Term> terms;
+      for (std::size_t v = 0; v < 3; ++v) terms.push_back({blk[v], lin.H[v]});
+      return terms;
+    };
+    const ThreeViewLinearization lin = linearize_three_view(at, cfg_.camera, features);
+    const MatrixXd DRDt = s2 * lin.D * lin.D.transpose();
+    Eigen::VectorXd bias;
+    if (cfg_.bias_compensation) {
+      // The errors-in-variables mean of K z (see the graph path below), here for the gain of the whole augmented
+      // state, at the solutions the uncompensated correction would give (as the graph path takes robot II's).
+      const MatrixXd& P = smoother->covariance();
+      const MatrixXd K0 = smoother_gain(P, terms_of(lin), DRDt);
+      const Eigen::VectorXd dX0 = K0 * lin.z;
+      std::array<NavState, 3> at_c;
+      for (std::size_t v = 0; v < 3; ++v) at_c[v] = FixedLagSmoother::corrected(at[v], dX0.segment<15>(15 * blk[v]));
+      bias = smoother_bias_mean(P, blk, at_c, cfg_.camera, features, s2);
+      rec.bias_compensation = bias.segment<15>(15 * blk[2]);
+    }
+    {
+      const MatrixXd& P = smoother->covariance();
+      MatrixXd Pz = DRDt;
+      for (std::size_t i = 0; i < 3; ++i)
+        for (std::size_t j = 0; j < 3; ++j) Pz += lin.H[i] * P.block(15 * blk[i], 15 * blk[j], 15, 15) * lin.H[j].transpose();
+      rec.innovation_nis = lin.z.dot(Pz.ldlt().solve(lin.z));
+    }
+    const Eigen::VectorXd dX = smoother->update(lin.z, terms_of(lin), DRDt, bias);
+    rec.correction = dX.segment<15>(15 * smoother->current_block(1));
+    rec.correction_I = dX.segment<15>(15 * smoother->current_block(0));
+    for (int r = 0; r < 2; ++r) {
+      robots[static_cast<std::size_t>(r)].est = smoother->current(r);
+      robots[static_cast<std::size_t>(r)].P = smoother->current_covariance(r);
+    }
+    rec.error_after = error_state(robots[1].est, truth(1, rec.t3));
+    out.updates.push_back(rec);
+    sample(k, true);
+  };
+
   std::size_t next_event = 0;
   long last_node_II = 0;
   Vector15d last_error_II = error_state(robots[1].est, truth(1, 0.0));
@@ -322,9 +458,13 @@ FormationRun FormationSimulation::run(double sample_every) {
     if (k > 0) {
       if (images[0].count(k)) robots[0].mark(k);
       if (images[1].count(k)) robots[1].mark(k);
+      for (int r = 0; r < 2; ++r)
+        if (smoother && images[r].count(k)) smoother->clone(r, k);
     }
     const bool update_now = next_event < events.size() && events[next_event].s3 == k;
-    if (update_now && cfg_.cross != CrossCovarianceUse::kInertialOnly) {
+    if (update_now && smoother) {
+      smoother_update(events[next_event], next_event, k);
+    } else if (update_now && cfg_.cross != CrossCovarianceUse::kInertialOnly) {
       const Event& ev = events[next_event];
       sample(k, false);
       FormationUpdateRecord rec;
@@ -511,7 +651,10 @@ FormationRun FormationSimulation::run(double sample_every) {
     }
     if (update_now) ++next_event;
     if (k == K) break;
-    for (std::size_t r = 0; r < 2; ++r) robots[r].propagate(imu[r], dt);
+    for (std::size_t r = 0; r < 2; ++r) {
+      const Matrix15d Phi = robots[r].propagate(imu[r], dt);
+      if (smoother) smoother->propagate(static_cast<int>(r), Phi, robots[r].est);
+    }
     ins_II = strapdown_step(ins_II, imu[1], dt);
   }
   return out;
@@ -529,7 +672,8 @@ std::vector<FormationRow> summarize(const std::vector<FormationRun>& runs) {
     row.time = runs.front().samples[k].time;
     row.after_update = runs.front().samples[k].after_update;
     row.runs = static_cast<int>(runs.size());
-    Vector15d mean = Vector15d::Zero(), mean_I = Vector15d::Zero(), mean_ins = Vector15d::Zero(), var_P = Vector15d::Zero();
+    Vector15d mean = Vector15d::Zero(), mean_I = Vector15d::Zero(), mean_ins = Vector15d::Zero(), var_P = Vector15d::Zero(),
+              var_P_I = Vector15d::Zero();
     for (const FormationRun& r : runs) {
       const FormationSample& s = r.samples[k];
       mean += s.error[1] / n;
@@ -538,6 +682,9 @@ std::vector<FormationRow> summarize(const std::vector<FormationRun>& runs) {
       var_P += s.P[1].diagonal() / n;
       const Vector3d e = s.error[1].segment<3>(I::kP);
       row.nees_p_II += e.dot(s.P[1].block<3, 3>(I::kP, I::kP).ldlt().solve(e)) / n;
+      const Vector3d e_I = s.error[0].segment<3>(I::kP);
+      row.nees_p_I += e_I.dot(s.P[0].block<3, 3>(I::kP, I::kP).ldlt().solve(e_I)) / n;
+      var_P_I += s.P[0].diagonal() / n;
     }
     Vector15d var = Vector15d::Zero(), var_I = Vector15d::Zero(), var_ins = Vector15d::Zero();
     const double dof = std::max(1.0, n - 1.0);
@@ -556,6 +703,11 @@ std::vector<FormationRow> summarize(const std::vector<FormationRun>& runs) {
     row.sigma_p_I = var_I.segment<3>(I::kP).cwiseSqrt();
     row.sigma_v_I = var_I.segment<3>(I::kV).cwiseSqrt();
     row.sigma_p_ins_II = var_ins.segment<3>(I::kP).cwiseSqrt();
+    row.sigma_psi_II = var.segment<3>(I::kPsi).cwiseSqrt();
+    row.filter_psi_II = var_P.segment<3>(I::kPsi).cwiseSqrt();
+    row.sigma_b_II = var.segment<3>(I::kB).cwiseSqrt();
+    row.filter_b_II = var_P.segment<3>(I::kB).cwiseSqrt();
+    row.filter_v_I = var_P_I.segment<3>(I::kV).cwiseSqrt();
     rows.push_back(row);
   }
   return rows;

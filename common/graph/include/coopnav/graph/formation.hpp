@@ -60,7 +60,10 @@ struct ThreeViewEvent {
 enum class CrossCovarianceUse {
   kGraph,        ///< computed on demand from the graph (section 4), in the gain (76)-(78) and the posterior (23)
   kNeglect,      ///< all taken as zero (the inputs treated as independent), in the gain and the posterior
-  kInertialOnly  ///< no update at all (both robots pure INS)
+  kInertialOnly,  ///< no update at all (both robots pure INS)
+  /// Section 7.3's comparison: the fixed-lag centralized smoother (fixed_lag_smoother.hpp, (61)-(63)), one EKF of
+  /// both robots' current errors and their clones at the image times; every update corrects both robots.
+  kFixedLagSmoother
 };
 
 /// f = 500 px, 640 x 480: at 500 m a 640 m (across) by 480 m (along) footprint; images 1-3 s apart at 50 m/s
@@ -99,6 +102,8 @@ struct FormationConfig {
   /// noise's own effect on (87) at the true poses), H and D at the true poses with the measured lines of sight;
   /// 3: the same with H and D from the noise-free lines of sight (an oracle: K independent of the pixel noise).
   int linear_measurement = 0;
+  /// kFixedLagSmoother: the lag w, clones kept per robot (at its image times; the oldest is marginalized).
+  int smoother_window = 30;
 
 };
 
@@ -119,6 +124,7 @@ struct FormationUpdateRecord {
   Vector15d predicted_before = Vector15d::Zero();  ///< Phi (from robot II's previous node) times its error there
   Vector15d correction = Vector15d::Zero();    ///< the estimated error K z
   Vector15d error_after = Vector15d::Zero();
+  Vector15d correction_I = Vector15d::Zero();  ///< kFixedLagSmoother: robot I's current-state correction
   int iterations = 0;                          ///< linearizations used
   Vector15d bias_compensation = Vector15d::Zero();  ///< subtracted from K z (bias_compensation)
   double innovation_nis = 0.0;                 ///< z^T P_z^-1 z with the full P_z (all cross terms, if used)
@@ -161,7 +167,11 @@ struct FormationRow {
   Eigen::Vector3d mean_v_II, sigma_v_II, filter_v_II;  ///< robot II velocity
   Eigen::Vector3d sigma_p_I, sigma_v_I;                ///< robot I's error sigma
   Eigen::Vector3d sigma_p_ins_II;                      ///< robot II's error sigma without updates
+  Eigen::Vector3d sigma_psi_II, filter_psi_II;         ///< robot II Euler-angle error (rad): std over runs, filter
+  Eigen::Vector3d sigma_b_II, filter_b_II;             ///< robot II accelerometer-bias error (m/s^2)
+  Eigen::Vector3d filter_v_I;                          ///< robot I's filter velocity sigma (RMS sqrt(P_ii))
   double nees_p_II = 0.0;                              ///< robot II position NEES averaged over runs (3 dof)
+  double nees_p_I = 0.0;                               ///< robot I position NEES averaged over runs (3 dof)
 };
 std::vector<FormationRow> summarize(const std::vector<FormationRun>& runs);
 
