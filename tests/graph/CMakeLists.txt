@@ -1,4 +1,4 @@
 coopnav_add_gtest(NAME test_graph
-  SOURCES test_inertial.cpp test_three_view.cpp test_error_ledger.cpp test_cross_covariance.cpp test_formation.cpp
+  SOURCES test_inertial.cpp test_three_view.cpp test_error_ledger.cpp test_cross_covariance.cpp test_formation.cpp test_fixed_lag_smoother.cpp
   LIBS coopnav_graph coopnav_models coopnav_stats
   LABELS graph)
