@@ -237,7 +237,9 @@ TEST(FixedLagSmoother, BeatsGraphForRobotIIAndUpdatesRobotIMarginally) {
     EXPECT_EQ(g.reduction_I[u], 0.0);
     EXPECT_GT(s.reduction_I[u], 0.0);
     EXPECT_LT(s.reduction_I[u], 0.15);
-    if (u < 2) EXPECT_LT(s.correction_I[u], 0.2 * s.correction_II[u]);
+    if (u < 2) {
+      EXPECT_LT(s.correction_I[u], 0.2 * s.correction_II[u]);
+    }
     if (u == 0) continue;
     EXPECT_LT(hs, 0.8 * hg);
     EXPECT_LT(s.after[u].nees_p_II, g.after[u].nees_p_II);
