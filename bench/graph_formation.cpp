@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -109,7 +110,7 @@ void print_comparison(const std::vector<FormationRow>& g, const std::vector<Form
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int run_main(int argc, char** argv) {
   CLI::App app{"Indelman et al. (IJRR 2012) section 7.2: two-robot formation, three-view updates of robot II"};
   int first = 1, split = 50, last = 100;
   double sample_every = 10.0, imu_rate = 100.0;
@@ -198,4 +199,13 @@ int main(int argc, char** argv) {
     }
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run_main(argc, argv);
+  } catch (const std::exception& e) {  // e.g. a smoother lag (--window) too short for the schedule
+    std::fprintf(stderr, "graph_formation: %s\n", e.what());
+    return 1;
+  }
 }
