@@ -282,7 +282,7 @@ TEST(CrossCovariance, ExampleOfSection71) {
   const MatrixXd ledger = s.reference(c3, c1);
   EXPECT_LT((ref - ledger).norm(), 1e-12 * ledger.norm()) << "the reading of (52) is not the augmented covariance";
   EXPECT_GT((eq52 - ledger).norm(), 1e-6 * ledger.norm()) << "the (b2, b2) term was expected to matter";
-  for (auto method : {coopnav::graph::CrossCovarianceMethod::kDepthOrdered, coopnav::graph::CrossCovarianceMethod::kLevelSynchronous}) {
+  for (auto method : {coopnav::graph::CrossCovarianceMethod::kLaterFirst, coopnav::graph::CrossCovarianceMethod::kLevelSynchronous}) {
     CrossCovarianceStats stats;
     const MatrixXd E = s.graph().cross_covariance(c3, c1, &stats, method);
     EXPECT_LT((E - ref).norm(), 1e-12 * ref.norm()) << "method " << static_cast<int>(method);

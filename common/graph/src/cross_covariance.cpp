@@ -1,5 +1,5 @@
 // The cross-covariance on demand of Indelman et al. (IJRR 2012), section 4, two ways (CrossCovarianceMethod):
-// DepthOrderedSearch (exact, the default; at the end of the file) and CrossCovarianceSearch, Algorithms 1-3 as
+// LaterFirstSearch (exact, the default; at the end of the file) and CrossCovarianceSearch, Algorithms 1-3 as
 // printed: E[X_c X_d^T] from the inverse trees T_c and T_d, built lazily one occurrence (a path to the leaf) at a
 // time and shared by the three algorithms. The printed algorithm can count a known pair twice when information
 // sets were inserted into the past (docs/GRAPH.md gives the smallest case found).
@@ -249,9 +249,9 @@ MatrixXd CrossCovarianceSearch::run(NodeId c, NodeId d) {
 // transition (22), the measurement noise of an update (23)) only reaches a's descendants, none of which is b, so
 // E[X_a X_b^T] = sum_i w(p_i, a) E[X_{p_i} X_b^T]. Two distinct roots are
 // independent initial errors. Known pairs and memoized pairs end the expansion.
-class DepthOrderedSearch {
+class LaterFirstSearch {
 public:
-  DepthOrderedSearch(const CooperativeGraph& g, CrossCovarianceStats* stats) : g_(g), stats_(stats) {}
+  LaterFirstSearch(const CooperativeGraph& g, CrossCovarianceStats* stats) : g_(g), stats_(stats) {}
 
   MatrixXd run(NodeId c, NodeId d) {
     struct Frame {
@@ -331,7 +331,7 @@ MatrixXd CooperativeGraph::cross_covariance(NodeId c, NodeId d, CrossCovarianceS
   node(c);
   node(d);
   if (stats) *stats = CrossCovarianceStats{};
-  if (method == CrossCovarianceMethod::kDepthOrdered) return DepthOrderedSearch(*this, stats).run(c, d);
+  if (method == CrossCovarianceMethod::kLaterFirst) return LaterFirstSearch(*this, stats).run(c, d);
   CrossCovarianceSearch search(*this, stats);
   return search.run(c, d);
 }

@@ -48,7 +48,7 @@ struct ThreadLocation {
 };
 
 /// What one cross-covariance cost (section 5): levels of the two trees processed, members of the M_k examined,
-/// tree nodes created (visited), known pairs found, tree nodes visited by Algorithm 3. For kDepthOrdered: members
+/// tree nodes created (visited), known pairs found, tree nodes visited by Algorithm 3. For kLaterFirst: members
 /// = node pairs evaluated, tree_nodes = pairs expanded, levels = the longest chain of expansions.
 struct CrossCovarianceStats {
   int levels = 0;
@@ -60,7 +60,7 @@ struct CrossCovarianceStats {
 };
 
 /// How E[X_c X_d^T] is searched for in the two trees.
-///  - kDepthOrdered (the default, exact on every graph this class builds): the trees are expanded one node at a
+///  - kLaterFirst (the default, exact on every graph this class builds): the trees are expanded one node at a
 ///    time, always the later one (by time, then by depth, the longest path from a root); arcs never go back in
 ///    time, so that node is never an ancestor of the other side's and the noise of its arcs is independent of it:
 ///    no noise term (34)-(43) ever arises. Pairs are memoized; known pairs (Definition 4) end the expansion as in
@@ -69,7 +69,7 @@ struct CrossCovarianceStats {
 ///    Exact on the paper's scenarios (Corollary 3 holds, the example of section 7.1), not on every schedule: with
 ///    information sets inserted into the past it can count a known pair found through one member twice (see
 ///    docs/GRAPH.md and test_cross_covariance.cpp).
-enum class CrossCovarianceMethod { kDepthOrdered, kLevelSynchronous };
+enum class CrossCovarianceMethod { kLaterFirst, kLevelSynchronous };
 
 class CooperativeGraph {
 public:
@@ -104,7 +104,7 @@ public:
 
   /// E[X_c X_d^T] on demand from the trees T_c and T_d (section 4).
   Eigen::MatrixXd cross_covariance(NodeId c, NodeId d, CrossCovarianceStats* stats = nullptr,
-                                   CrossCovarianceMethod method = CrossCovarianceMethod::kDepthOrdered) const;
+                                   CrossCovarianceMethod method = CrossCovarianceMethod::kLaterFirst) const;
 
   const Eigen::MatrixXd& covariance(NodeId a) const { return node(a).P; }
   int robot(NodeId a) const { return node(a).robot; }
@@ -157,7 +157,7 @@ private:
   std::map<int, std::vector<NodeId>> threads_;  ///< robot -> its nodes in time order (a posterior after its prior)
 
   friend class CrossCovarianceSearch;
-  friend class DepthOrderedSearch;
+  friend class LaterFirstSearch;
 };
 
 /// The gain of Appendix A for updating only robot q (r_u = 1) with z = sum_i H_i X_i + sum_i D_i v_i:
