@@ -17,6 +17,27 @@ namespace coopnav::graph {
 
 namespace {
 
+// Calls f(features of one feature alone, its pixel-noise columns) for every feature, in the rows' order of (87):
+// N_123 (6 noise columns each), then N_23 and N_12 (4 each).
+template <class F>
+void for_each_single_feature(const ThreeViewFeatures& features, F&& f) {
+  for (const auto& px : features.in_all) {
+    ThreeViewFeatures single;
+    single.in_all.push_back(px);
+    f(single, 6);
+  }
+  for (const auto& px : features.in_23) {
+    ThreeViewFeatures single;
+    single.in_23.push_back(px);
+    f(single, 4);
+  }
+  for (const auto& px : features.in_12) {
+    ThreeViewFeatures single;
+    single.in_12.push_back(px);
+    f(single, 4);
+  }
+}
+
 using Eigen::Matrix3d;
 using Eigen::MatrixXd;
 using Eigen::Vector3d;
@@ -193,21 +214,7 @@ Eigen::VectorXd smoother_bias_mean(const MatrixXd& P, const std::array<int, 3>& 
     ++row;
     col += ncols;
   };
-  for (const auto& px : features.in_all) {
-    ThreeViewFeatures single;
-    single.in_all.push_back(px);
-    one_feature(single, 6);
-  }
-  for (const auto& px : features.in_23) {
-    ThreeViewFeatures single;
-    single.in_23.push_back(px);
-    one_feature(single, 4);
-  }
-  for (const auto& px : features.in_12) {
-    ThreeViewFeatures single;
-    single.in_12.push_back(px);
-    one_feature(single, 4);
-  }
+  for_each_single_feature(features, one_feature);
   return s2 * mean;
 }
 
@@ -608,21 +615,7 @@ FormationRun FormationSimulation::run(double sample_every) {
           ++row;
           col += ncols;
         };
-        for (const auto& px : features.in_all) {
-          ThreeViewFeatures single;
-          single.in_all.push_back(px);
-          one_feature(single, 6);
-        }
-        for (const auto& px : features.in_23) {
-          ThreeViewFeatures single;
-          single.in_23.push_back(px);
-          one_feature(single, 4);
-        }
-        for (const auto& px : features.in_12) {
-          ThreeViewFeatures single;
-          single.in_12.push_back(px);
-          one_feature(single, 4);
-        }
+        for_each_single_feature(features, one_feature);
         rec.bias_compensation = s2 * mean;
         dX -= rec.bias_compensation;
       }
