@@ -9,6 +9,7 @@ add_library(coopnav_graph
   src/cooperative_graph.cpp
   src/cross_covariance.cpp
   src/graph_protocol.cpp
+  src/three_view_update.cpp
   src/formation.cpp
   src/fixed_lag_smoother.cpp)
 target_include_directories(coopnav_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,5 +1,7 @@
 #include "coopnav/graph/fixed_lag_smoother.hpp"
 
+#include "coopnav/graph/three_view_update.hpp"
+
 #include <Eigen/Geometry>
 #include <stdexcept>
 #include <string>
@@ -103,19 +105,7 @@ void FixedLagSmoother::clone(int robot, long step) {
   }
 }
 
-NavState FixedLagSmoother::corrected(const NavState& nav, const Vector15d& dX) {
-  NavState e = nav;
-  e.p -= dX.segment<3>(I::kP);
-  e.v -= dX.segment<3>(I::kV);
-  const Eigen::Vector3d phi = dX.segment<3>(I::kPsi);
-  const double a = phi.norm();
-  const Eigen::Matrix3d R = a < 1e-15 ? Eigen::Matrix3d(Eigen::Matrix3d::Identity() + skew(phi))
-                                      : Eigen::Matrix3d(Eigen::AngleAxisd(a, phi / a).toRotationMatrix());
-  e.euler = euler_of(R * dcm_body_to_ned(e.euler));
-  e.drift += dX.segment<3>(I::kD);
-  e.bias += dX.segment<3>(I::kB);
-  return e;
-}
+NavState FixedLagSmoother::corrected(const NavState& nav, const Vector15d& dX) { return corrected_solution(nav, dX); }
 
 VectorXd FixedLagSmoother::update(const VectorXd& z, const std::vector<Term>& terms, const MatrixXd& DRDt,
                                   const VectorXd& bias_correction) {

@@ -37,6 +37,7 @@
 
 #include "coopnav/graph/inertial.hpp"
 #include "coopnav/graph/three_view.hpp"
+#include "coopnav/graph/three_view_update.hpp"
 
 namespace coopnav::graph {
 
@@ -106,6 +107,9 @@ struct FormationConfig {
   int smoother_window = 30;
 
 };
+
+/// The options of three_view_update that a formation's configuration sets.
+ThreeViewUpdateOptions three_view_options(const FormationConfig& config);
 
 /// The state of both robots at one reporting time.
 struct FormationSample {
