@@ -4,6 +4,7 @@
 # graph of section 3.3 and the on-demand cross-covariance of Algorithms 1-3. Depends on models only.
 add_library(coopnav_graph
   src/inertial.cpp
+  src/ins_track.cpp
   src/three_view.cpp
   src/error_ledger.cpp
   src/cooperative_graph.cpp

@@ -11,6 +11,8 @@
 
 #include "coopnav/graph/cooperative_graph.hpp"
 #include "coopnav/graph/fixed_lag_smoother.hpp"
+#include "coopnav/graph/graph_protocol.hpp"
+#include "coopnav/graph/ins_track.hpp"
 #include "coopnav/graph/three_view_update.hpp"
 #include "coopnav/models/random.hpp"
 
@@ -41,66 +43,10 @@ Matrix3d so3_exp(const Vector3d& phi) {
   return Eigen::AngleAxisd(a, phi / a).toRotationMatrix();
 }
 
-/// An image of a robot: its navigation solution and covariance when taken, and the transition (22) from the
-/// robot's previous image (or its start): Phi = the product of the per-step exp(A dt) over the IMU steps flown.
-struct Mark {
-  long step = 0;
-  NavState nav;
-  Matrix15d P;
-  Matrix15d Phi_from_previous;
-};
-
-/// One robot's INS and error covariance. Q = 0: the IMU errors of Table 2 are constant (the states dd, db of (55)
-/// with dd' = db' = 0, (56)) and there is no white noise, so the covariance propagation P <- Phi P Phi^T is exact for
-/// the linear model; the update keeps P positive definite through the pixel noise.
-class Robot {
-public:
-  NavState est;
-  Matrix15d P = Matrix15d::Zero();
-
-  /// One IMU step; returns its Phi.
-  Matrix15d propagate(const ImuReading& imu, double dt) {
-    // (56)-(57) with the attitude and compensated specific force at the start of the step.
-    const Matrix15d Phi = error_transition(error_dynamics(dcm_body_to_ned(est.euler), imu.accel - est.bias), dt);
-    est = strapdown_step(est, imu, dt);
-    P = Phi * P * Phi.transpose();
-    P = 0.5 * (P + P.transpose());
-    phi_since_mark_ = Phi * phi_since_mark_;
-    return Phi;
-  }
-  void mark(long step) {
-    if (!marks_.empty() && marks_.back().step == step) return;
-    marks_.push_back({step, est, P, phi_since_mark_});
-    phi_since_mark_.setIdentity();
-  }
-  const Mark& at(long step) const {
-    for (const Mark& m : marks_)
-      if (m.step == step) return m;
-    throw std::logic_error("formation: no image at step " + std::to_string(step));
-  }
-  /// Phi from the image at step a to the image at step b >= a: the marks in (a, b] composed.
-  Matrix15d transition(long a, long b) const {
-    Matrix15d Phi = Matrix15d::Identity();
-    for (const Mark& m : marks_)
-      if (m.step > a && m.step <= b) Phi = m.Phi_from_previous * Phi;
-    return Phi;
-  }
-
-private:
-  std::vector<Mark> marks_;
-  Matrix15d phi_since_mark_ = Matrix15d::Identity();
-};
-
 /// The information set of `robot` at its image `step` in the graph: inserted into its thread (section 6.1) with the
 /// transitions from the previous node and, when the thread goes on, to the next one. Graph times are IMU steps.
-NodeId information_set(CooperativeGraph& graph, int robot, const Robot& r, long step) {
-  const ThreadLocation loc = graph.locate(robot, static_cast<double>(step));
-  if (loc.existing) return *loc.existing;
-  const long alpha = std::lround(graph.time(loc.alpha));
-  const Transition from{r.transition(alpha, step), MatrixXd::Zero(15, 15)};
-  std::optional<Transition> to_gamma;
-  if (loc.gamma) to_gamma = Transition{r.transition(step, std::lround(graph.time(*loc.gamma))), MatrixXd::Zero(15, 15)};
-  return graph.add_information_set(robot, static_cast<double>(step), r.at(step).P, from, to_gamma);
+NodeId information_set(CooperativeGraph& graph, int robot, const InsTrack& r, long step) {
+  return insert_information_set(graph, information_set_message(graph, robot, r, step));
 }
 
 /// K = P H^T (H P H^T + D R D^T)^-1 of the augmented state (the smoother's gain, fixed_lag_smoother.hpp).
@@ -173,6 +119,35 @@ FormationSimulation::FormationSimulation(FormationConfig config, std::uint64_t s
   std::sort(landmarks_.begin(), landmarks_.end(), [](const Vector3d& a, const Vector3d& b) { return a.x() < b.x(); });
 }
 
+std::uint64_t FormationSimulation::image_stream(std::size_t event) { return models::streams::noise_stream(kStreamImages, event); }
+
+NavState FormationSimulation::initial_estimate(int robot) const {
+  // Initial errors (Table 2): dP, dV, dPsi drawn, the estimate set from the truth by the conventions of inertial.hpp;
+  // the estimated drift and bias start at zero, so dd = d, db = b.
+  const RobotErrorSigmas& s = cfg_.sigmas[static_cast<std::size_t>(robot)];
+  models::Rng rng(seed_, static_cast<std::uint64_t>(robot), kStreamInitialError);
+  const NavState t0 = truth(robot, 0.0);
+  Vector3d dP, dV, dPsi;
+  for (int a = 0; a < 3; ++a) dP(a) = s.position * rng.normal();
+  for (int a = 0; a < 3; ++a) dV(a) = s.velocity * rng.normal();
+  for (int a = 0; a < 3; ++a) dPsi(a) = s.attitude_deg * kDeg * rng.normal();
+  NavState e;
+  e.p = t0.p + dP;
+  e.v = t0.v + dV;
+  e.euler = euler_of(so3_exp(-dPsi) * dcm_body_to_ned(t0.euler));  // C_true = exp([dPsi]x) C_est
+  e.drift.setZero();
+  e.bias.setZero();
+  return e;
+}
+
+ImuReading FormationSimulation::imu_reading(int robot) const {
+  // The true body rate is zero and the true specific force -g (level, unaccelerated, flat non-rotating earth).
+  ImuReading imu;
+  imu.gyro = drift_[static_cast<std::size_t>(robot)];
+  imu.accel = Vector3d(0.0, 0.0, -kGravityNed.z()) + bias_[static_cast<std::size_t>(robot)];
+  return imu;
+}
+
 NavState FormationSimulation::truth(int robot, double t) const {
   NavState x;
   x.p = Vector3d(cfg_.speed * (t + (robot == 0 ? cfg_.lead : 0.0)), 0.0, -cfg_.altitude);
@@ -184,7 +159,7 @@ NavState FormationSimulation::truth(int robot, double t) const {
 }
 
 ThreeViewFeatures FormationSimulation::match(const std::array<NavState, 3>& views, double pixel_sigma,
-                                             std::uint64_t stream) {
+                                             std::uint64_t stream, MatchedIds* ids) {
   models::Rng rng(seed_, 0, stream);
   double lo = views[0].p.x(), hi = lo;
   for (const NavState& v : views) {
@@ -196,26 +171,36 @@ ThreeViewFeatures FormationSimulation::match(const std::array<NavState, 3>& view
                                 [](const Vector3d& a, double x) { return a.x() < x; });
   std::vector<std::array<Eigen::Vector2d, 3>> all;
   std::vector<std::array<Eigen::Vector2d, 2>> in23, in12;
+  MatchedIds id;
   for (auto it = first; it != landmarks_.end() && it->x() <= hi + reach; ++it) {
     std::array<std::optional<Eigen::Vector2d>, 3> px;
     for (int v = 0; v < 3; ++v) px[static_cast<std::size_t>(v)] = cfg_.camera.project(views[static_cast<std::size_t>(v)], *it);
+    const long landmark = static_cast<long>(it - landmarks_.begin());
     if (px[0] && px[1] && px[2]) {
       all.push_back({*px[0], *px[1], *px[2]});
+      id.in_all.push_back(landmark);
     } else if (px[1] && px[2]) {
       in23.push_back({*px[1], *px[2]});
+      id.in_23.push_back(landmark);
     } else if (px[0] && px[1]) {
       in12.push_back({*px[0], *px[1]});
+      id.in_12.push_back(landmark);
     }
   }
   // A random subset of each kind (partial Fisher-Yates), then the pixel noise of every view of every chosen feature.
-  const auto choose = [&rng](auto& v, int max) {
+  const auto choose = [&rng](auto& v, std::vector<long>& vid, int max) {
     const std::size_t m = std::min(v.size(), static_cast<std::size_t>(std::max(0, max)));
-    for (std::size_t k = 0; k < m; ++k) std::swap(v[k], v[k + rng.index(v.size() - k)]);
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::size_t j = k + rng.index(v.size() - k);
+      std::swap(v[k], v[j]);
+      std::swap(vid[k], vid[j]);
+    }
     v.resize(m);
+    vid.resize(m);
   };
-  choose(all, cfg_.max_in_all);
-  choose(in23, cfg_.max_in_23);
-  choose(in12, cfg_.max_in_12);
+  choose(all, id.in_all, cfg_.max_in_all);
+  choose(in23, id.in_23, cfg_.max_in_23);
+  choose(in12, id.in_12, cfg_.max_in_12);
   const auto noisy = [&](auto& v) {
     for (auto& f : v)
       for (auto& uv : f) uv += pixel_sigma * Eigen::Vector2d(rng.normal(), rng.normal());
@@ -227,6 +212,7 @@ ThreeViewFeatures FormationSimulation::match(const std::array<NavState, 3>& view
   out.in_all = std::move(all);
   out.in_23 = std::move(in23);
   out.in_12 = std::move(in12);
+  if (ids) *ids = std::move(id);
   return out;
 }
 
@@ -256,30 +242,16 @@ FormationRun FormationSimulation::run(double sample_every) {
 
   // Initial errors (Table 2): dP, dV, dPsi drawn, the estimate set from the truth by the conventions of inertial.hpp;
   // the estimated drift and bias start at zero, so dd = d, db = b.
-  std::array<Robot, 2> robots;
+  std::array<InsTrack, 2> robots;
   CooperativeGraph graph(ErrorIndex::kDim);
   std::array<ImuReading, 2> imu;
   for (int r = 0; r < 2; ++r) {
     const auto ri = static_cast<std::size_t>(r);
-    const RobotErrorSigmas& s = cfg_.sigmas[ri];
-    models::Rng rng(seed_, static_cast<std::uint64_t>(r), kStreamInitialError);
-    const NavState t0 = truth(r, 0.0);
-    Vector3d dP, dV, dPsi;
-    for (int a = 0; a < 3; ++a) dP(a) = s.position * rng.normal();
-    for (int a = 0; a < 3; ++a) dV(a) = s.velocity * rng.normal();
-    for (int a = 0; a < 3; ++a) dPsi(a) = s.attitude_deg * kDeg * rng.normal();
-    NavState& e = robots[ri].est;
-    e.p = t0.p + dP;
-    e.v = t0.v + dV;
-    e.euler = euler_of(so3_exp(-dPsi) * dcm_body_to_ned(t0.euler));  // C_true = exp([dPsi]x) C_est
-    e.drift.setZero();
-    e.bias.setZero();
-    robots[ri].P = s.covariance();
+    robots[ri].est = initial_estimate(r);
+    robots[ri].P = cfg_.sigmas[ri].covariance();
     robots[ri].mark(0);
     graph.add_thread(r, 0.0, robots[ri].P);
-    // The true body rate is zero and the true specific force -g (level, unaccelerated, flat non-rotating earth).
-    imu[ri].gyro = drift_[ri];
-    imu[ri].accel = Vector3d(0.0, 0.0, -kGravityNed.z()) + bias_[ri];
+    imu[ri] = imu_reading(r);
   }
   NavState ins_II = robots[1].est;  // robot II's INS had it never been updated
   std::optional<FixedLagSmoother> smoother;
@@ -315,7 +287,7 @@ FormationRun FormationSimulation::run(double sample_every) {
     rec.t3 = static_cast<double>(ev.s3) * dt;
     rec.error_before = error_state(robots[1].est, truth(1, rec.t3));
     const std::array<NavState, 3> true_views{truth(0, rec.t1), truth(0, rec.t2), truth(1, rec.t3)};
-    const ThreeViewFeatures features = match(true_views, cfg_.pixel_sigma, models::streams::noise_stream(kStreamImages, index));
+    const ThreeViewFeatures features = match(true_views, cfg_.pixel_sigma, image_stream(index));
     rec.n123 = static_cast<int>(features.in_all.size());
     rec.n23 = static_cast<int>(features.in_23.size());
     rec.n12 = static_cast<int>(features.in_12.size());
@@ -389,7 +361,7 @@ FormationRun FormationSimulation::run(double sample_every) {
       // The images: robot I's at t1, t2 (its navigation solution then), robot II's now; features by identity.
       const std::array<NavState, 3> true_views{truth(0, rec.t1), truth(0, rec.t2), truth(1, rec.t3)};
       const ThreeViewFeatures features =
-          match(true_views, cfg_.pixel_sigma, models::streams::noise_stream(kStreamImages, next_event));
+          match(true_views, cfg_.pixel_sigma, image_stream(next_event));
       rec.n123 = static_cast<int>(features.in_all.size());
       rec.n23 = static_cast<int>(features.in_23.size());
       rec.n12 = static_cast<int>(features.in_12.size());
@@ -410,7 +382,7 @@ FormationRun FormationSimulation::run(double sample_every) {
       }
       // (87)-(89) linearized at robot I's solutions at t1, t2 and robot II's; the gain for robot II alone (76)-(78).
       ThreeViewTruth tv{true_views, {}};
-      if (cfg_.linear_measurement >= 3) tv.clean = match(true_views, 0.0, models::streams::noise_stream(kStreamImages, next_event));
+      if (cfg_.linear_measurement >= 3) tv.clean = match(true_views, 0.0, image_stream(next_event));
       const ThreeViewUpdate u = three_view_update(nodes, P, cross, {robots[0].at(ev.s1).nav, robots[0].at(ev.s2).nav},
                                                   robots[1].est, features, three_view_options(cfg_), &tv);
       rec.iterations = u.iterations;

@@ -149,11 +149,22 @@ public:
 
   /// The ground points of this run (NED).
   const std::vector<Eigen::Vector3d>& landmarks() const { return landmarks_; }
+  /// The ground points (indices into landmarks()) of each kind of a match, in its order.
+  struct MatchedIds {
+    std::vector<long> in_all, in_23, in_12;
+  };
   /// The features of three views with the true poses `truth` and pixel noise sigma (ids matched), at most the
-  /// configured numbers of each kind (a random subset).
-  ThreeViewFeatures match(const std::array<NavState, 3>& truth, double pixel_sigma, std::uint64_t stream);
+  /// configured numbers of each kind (a random subset); `ids`: which ground points they are.
+  ThreeViewFeatures match(const std::array<NavState, 3>& truth, double pixel_sigma, std::uint64_t stream,
+                          MatchedIds* ids = nullptr);
   /// The true state of robot i at time t (drift and bias: the true constant IMU errors of this run).
   NavState truth(int robot, double t) const;
+  /// Robot i's estimate at t = 0 (its Table 2 errors drawn for this run; estimated drift and bias zero).
+  NavState initial_estimate(int robot) const;
+  /// What robot i's IMU reads at every step (the truth is level and unaccelerated, so it is constant).
+  ImuReading imu_reading(int robot) const;
+  /// The stream of match() for the images of event k of the schedule.
+  static std::uint64_t image_stream(std::size_t event);
 
 private:
   FormationConfig cfg_;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "coopnav/graph/cooperative_graph.hpp"
+#include "coopnav/graph/ins_track.hpp"
 
 namespace coopnav::graph {
 
@@ -42,6 +43,27 @@ struct GraphUpdateMsg {
   Eigen::MatrixXd K;                              ///< the gain (76)-(78)
   std::vector<std::vector<Eigen::MatrixXd>> cross;  ///< E[X_i X_j^T] among the participants, i != j
 };
+
+/// Robot i's step 2: its information set at its image `tick`, placed in its own copy of the graph (alpha, gamma and
+/// the transitions to them from its INS track; Q = 0, see ins_track.hpp). Graph times are IMU ticks.
+InformationSetMsg information_set_message(const CooperativeGraph& graph, int robot, const InsTrack& track, long tick);
+
+/// Inserts an information set into a copy of the graph (an existing node at the same time is reused) and returns
+/// its node; std::invalid_argument when it does not fit this copy (placed after another node by its sender).
+NodeId insert_information_set(CooperativeGraph& graph, const InformationSetMsg& set);
+
+/// The first half of step 3, for an updater that computes its gain itself (three_view_update.hpp): the information
+/// sets inserted into a copy of the graph, their covariances and (when `cross_covariances`; zeros otherwise) the
+/// cross-covariances among them on demand. Then the broadcast is built with that gain and applied with
+/// apply_update, by the updater as by everyone else.
+struct PreparedUpdate {
+  CooperativeGraph graph;
+  std::vector<NodeId> nodes;
+  std::vector<Eigen::MatrixXd> P;
+  std::vector<std::vector<Eigen::MatrixXd>> cross;
+};
+PreparedUpdate prepare_update(const CooperativeGraph& graph, const std::vector<InformationSetMsg>& sets,
+                              bool cross_covariances);
 
 /// Robot q's step 3 on its own copy: inserts the participants' information sets (in order; an existing node at the
 /// same time is reused), computes their cross-covariances on demand, the gain (76)-(78) for updating
