@@ -90,9 +90,12 @@ int main(int argc, char** argv) {
     const auto ids = source.robot_ids();
     auto team = input.team;
     team.incarnation = process::next_incarnation(files_dir);  // (incarnation << 32) | counter in every seq
-    if (algorithm.sensors() != (input.visual_inertial() ? protocol::Sensors::VisualInertial : protocol::Sensors::Planar))
+    const auto kind = input.inertial()          ? protocol::Sensors::Inertial
+                      : input.visual_inertial() ? protocol::Sensors::VisualInertial
+                                                : protocol::Sensors::Planar;
+    if (algorithm.sensors() != kind)
       throw std::invalid_argument("--algorithm " + algorithm.name() + " does not run on " + source.name + " (" +
-                                  (input.visual_inertial() ? "visual-inertial: msckf" : "planar") + ")");
+                                  protocol::to_string(kind) + ")");
     std::optional<estimation::RobotInit> found;
     for (const auto& r : input.robots) {
       if (r.id == id) found = r;
@@ -100,6 +103,8 @@ int main(int argc, char** argv) {
     if (!found) throw std::runtime_error("robot " + std::to_string(id) + " is not in the scenario");
     estimation::RobotInit self = *found;
     const int n = static_cast<int>(self.x0.size());
+    if (resume && input.inertial())
+      throw std::invalid_argument("--resume: not available for an inertial run (state.csv does not hold the graph)");
     if (resume && input.visual_inertial())
       throw std::invalid_argument("--resume: not available for a visual-inertial run (state.csv holds only the IMU "
                                   "block, not the MSCKF's clones)");
@@ -118,8 +123,9 @@ int main(int argc, char** argv) {
     transport::MessageValidator validator(input.description);
     validator.set_current_step(0);  // from the start, a message far from our step is refused
     const data::VioRobot* vio = input.visual_inertial() ? &input.vio_robots.at(id) : nullptr;
+    const data::InertialRobot* ins = input.inertial() ? &input.inertial_robots.at(id) : nullptr;
     auto node = protocol::make_agent_node(algorithm, team, self, resumed ? resumed->step : 0,
-                                          resumed ? resumed->t : 0.0, bus, validator, vio);
+                                          resumed ? resumed->t : 0.0, bus, validator, vio, ins);
     // The team's centre in this process (--centre-on = this robot): its own validator, on the same participant.
     std::unique_ptr<transport::MessageValidator> centre_validator;
     std::unique_ptr<protocol::CenterNode> centre;
@@ -158,6 +164,13 @@ int main(int argc, char** argv) {
         return bus.matched("coopnav/FeatureFrame").writer_matched >= 1 &&
                bus.matched("coopnav/CecVioState").writer_matched >= 1 &&
                bus.matched("coopnav/CecVioCorrection").reader_matched >= 1;
+      }
+      if (input.inertial()) {  // the graph method: announcements, information sets and updates, everyone to everyone
+        for (const char* topic : {"coopnav/NavigationBroadcast", "coopnav/InformationSet", "coopnav/GraphUpdate"}) {
+          const auto m = bus.matched(topic);
+          if (m.writer_matched < agent_peers || m.reader_matched < agent_peers) return false;
+        }
+        return true;
       }
       if (input.visual_inertial()) {  // disc_vio: every peer reads and writes frames, requests and replies
         for (const char* topic : {"coopnav/FeatureFrame", "coopnav/FeatureRequest", "coopnav/NeighbourReply"}) {

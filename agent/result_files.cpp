@@ -1,6 +1,8 @@
 #include "result_files.hpp"
 
 #include "coopnav/io/results.hpp"
+#include "coopnav/io/results.hpp"
+#include "coopnav/protocol/graph_node.hpp"
 #include "coopnav/protocol/msckf_node.hpp"
 #include "coopnav/vio_sim/evaluation.hpp"
 
@@ -72,10 +74,59 @@ private:
   std::vector<vio_sim::RunRecord> records_;
 };
 
+/// Inertial (the graph method): estimate.tum / truth.tum (3D poses), state.csv (the navigation solution, 15 numbers,
+/// and the covariance of its error) per step, and at the end graph.json (the digest of this robot's copy of the
+/// graph, its updates, who was left out, what it refused).
+class InertialFiles final : public ResultFiles {
+public:
+  InertialFiles(const process::TeamSource& source, const std::filesystem::path& run_dir, int id)
+      : dir_(io::agent_dir(run_dir, id)), truth_(&source.input.truth.at(id)) {
+    std::filesystem::create_directories(dir_);
+    estimate_ = std::make_unique<io::TumWriter>(dir_ / "estimate.tum");
+    truth_file_ = std::make_unique<io::TumWriter>(dir_ / "truth.tum");
+    state_ = std::make_unique<io::StateCsvWriter>(dir_ / "state.csv", graph::ErrorIndex::kDim);
+  }
+  void start(const protocol::AgentNode& node) override { record(node); }
+  void record(const protocol::AgentNode& node) override {
+    const auto e = node.estimate();
+    const auto pose = [](const Eigen::VectorXd& x) {
+      const graph::NavState n = data::nav_state(x);
+      return std::make_pair(n.p, Eigen::Quaterniond(graph::dcm_body_to_ned(n.euler)));
+    };
+    const auto [pt, qt] = pose(truth_->at(static_cast<std::size_t>(e.step)));
+    truth_file_->write_pose3(e.t, pt, qt);  // truth first, as PlanarFiles::record
+    const auto [pe, qe] = pose(e.x);
+    estimate_->write_pose3(e.t, pe, qe);
+    state_->write(e.t, e.step, e.x, e.P);
+    node_ = &dynamic_cast<const protocol::GraphNode&>(node);
+  }
+  void finish() override {
+    if (!node_) return;
+    nlohmann::json j;
+    j["digest"] = std::to_string(node_->digest());  // a string: JSON readers lose 64-bit integers
+    j["graph_updates"] = node_->graph().updates();
+    j["updates_made"] = node_->updates_made();
+    j["partners_left_out"] = node_->partners_left_out();
+    j["refused"] = node_->refused();
+    io::write_json_atomic(dir_ / "graph.json", j);
+  }
+
+private:
+  std::filesystem::path dir_;
+  const std::vector<Eigen::VectorXd>* truth_;
+  std::unique_ptr<io::TumWriter> estimate_, truth_file_;
+  std::unique_ptr<io::StateCsvWriter> state_;
+  const protocol::GraphNode* node_ = nullptr;
+};
+
 }  // namespace
 
 std::unique_ptr<ResultFiles> make_result_files(const process::TeamSource& source, const std::filesystem::path& run_dir,
                                                int id, bool append) {
+  if (source.input.inertial()) {
+    if (append) throw std::invalid_argument("--resume: not available for an inertial run (the graph is not in state.csv)");
+    return std::make_unique<InertialFiles>(source, run_dir, id);
+  }
   if (!source.vio_world) return std::make_unique<PlanarFiles>(source, run_dir, id, append);
   if (append) throw std::invalid_argument("--resume: not available for a visual-inertial run (state.csv holds only the IMU block, not the MSCKF's clones)");
   return std::make_unique<VisualInertialFiles>(source, run_dir, id);

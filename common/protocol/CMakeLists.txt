@@ -20,6 +20,8 @@ add_library(coopnav_protocol STATIC
   src/disc_vio_node.cpp
   src/vio_convert.cpp
   src/graph_convert.cpp
+  src/graph_node.cpp
+  src/graph_team.cpp
   src/fusion_center_node.cpp
   src/gate_report.cpp
   src/team_runner.cpp)

@@ -9,3 +9,6 @@ coopnav_add_gtest(NAME test_process_unit SOURCES test_process_unit.cpp LIBS coop
 coopnav_add_gtest(NAME test_vio_processes SOURCES test_vio_processes.cpp
   LIBS coopnav_process coopnav_protocol coopnav_io coopnav_vio_sim LABELS dds multiprocess faults TIMEOUT 200 LOCK dds)
 add_dependencies(test_vio_processes coopnav-agent coopnav-fusion-center)
+coopnav_add_gtest(NAME test_graph_processes SOURCES test_graph_processes.cpp
+  LIBS coopnav_process coopnav_protocol coopnav_io nlohmann_json::nlohmann_json LABELS dds multiprocess graph TIMEOUT 200 LOCK dds)
+add_dependencies(test_graph_processes coopnav-agent)

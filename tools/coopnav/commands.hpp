@@ -45,6 +45,10 @@ struct VioRunOptions {
   double dds_loss = 0.0;  ///< --dds-loss of every process
 };
 void run_vio_processes(const VioRunOptions& options);
+/// Graph scenarios (`type: graph`): `coopnav mc` and `coopnav run` dispatch here (graph.cpp); the process run takes
+/// the same options as a VIO one (centre_on unused).
+void run_graph_mc(const McOptions& options);
+void run_graph_processes(const VioRunOptions& options);
 
 /// Recorded OpenVINS streams (stream.cpp): `coopnav run --dataset STREAM` and `coopnav mc --dataset DIR...`.
 void run_openvins_stream(const std::string& dataset, const std::string& out, bool plots);

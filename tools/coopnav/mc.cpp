@@ -30,6 +30,7 @@
 #include "coopnav/eval_run/run_dir.hpp"
 #include "coopnav/io/results.hpp"
 #include "coopnav/io/scenario.hpp"
+#include "coopnav/io/graph_scenario.hpp"
 #include "coopnav/io/vio_scenario.hpp"
 #include "coopnav/models/measurement_model.hpp"
 #include "coopnav/protocol/team_runner.hpp"
@@ -282,6 +283,10 @@ void print_mc_table(const nlohmann::json& summary) {
 void run_mc(const McOptions& o) {
   if (io::is_vio_scenario(o.scenario)) {
     run_vio_mc(o);
+    return;
+  }
+  if (io::is_graph_scenario(o.scenario)) {
+    run_graph_mc(o);
     return;
   }
   const auto algorithms = parse_algorithms(o.algorithms);

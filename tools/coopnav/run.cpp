@@ -21,6 +21,7 @@
 #include "coopnav/eval_run/run_dir.hpp"
 #include "coopnav/io/results.hpp"
 #include "coopnav/io/scenario.hpp"
+#include "coopnav/io/graph_scenario.hpp"
 #include "coopnav/io/vio_scenario.hpp"
 #include "coopnav/io/fault_plan.hpp"
 #include "coopnav/process/fault_injector.hpp"
@@ -554,6 +555,13 @@ void add_run_command(CLI::App& app) {
         throw std::invalid_argument("an OpenVINS stream runs in process: --fault-plan, --netns, --compare-to, "
                                     "--dds-loss and --dds-security do not apply");
       run_openvins_stream(o->source.dataset, o->out, o->plots);
+      return;
+    }
+    if (!o->source.scenario.empty() && io::is_graph_scenario(o->source.scenario)) {
+      std::string algs;
+      for (const auto& a : o->algorithms) algs += (algs.empty() ? "" : ",") + a;
+      run_graph_processes(VioRunOptions{o->source.scenario, algs, o->qos, o->out, o->source.run, o->pace, o->plots,
+                                        o->timeout_s, o->log_level, 0, o->dds_loss});
       return;
     }
     if (!o->source.scenario.empty() && io::is_vio_scenario(o->source.scenario)) {

@@ -100,16 +100,26 @@ std::vector<ThreeViewEvent> formation_default_schedule() {
           {58.6, 60.2, 62.5}, {71.5, 72.6, 75.5}, {82.5, 83.4, 86.0}, {90.6, 91.9, 95.0}};
 }
 
+double FormationConfig::ahead_of_II(int robot) const {
+  if (robot == 0) return lead;
+  double a = 0.0;
+  for (int k = 2; k <= robot; ++k) a -= followers.at(static_cast<std::size_t>(k - 2)).behind;
+  return a;
+}
+
 FormationSimulation::FormationSimulation(FormationConfig config, std::uint64_t seed) : cfg_(std::move(config)), seed_(seed) {
-  for (int r = 0; r < 2; ++r) {
+  for (int r = 0; r < cfg_.robots(); ++r) {
     models::Rng rng(seed_, static_cast<std::uint64_t>(r), kStreamImuError);
-    const RobotErrorSigmas& s = cfg_.sigmas[static_cast<std::size_t>(r)];
-    for (int a = 0; a < 3; ++a) drift_[static_cast<std::size_t>(r)](a) = s.drift_deg_hr * kDegPerHour * rng.normal();
-    for (int a = 0; a < 3; ++a) bias_[static_cast<std::size_t>(r)](a) = s.bias_mg * kMilliG * rng.normal();
+    const RobotErrorSigmas& s = cfg_.sigmas_of(r);
+    Vector3d d, b;
+    for (int a = 0; a < 3; ++a) d(a) = s.drift_deg_hr * kDegPerHour * rng.normal();
+    for (int a = 0; a < 3; ++a) b(a) = s.bias_mg * kMilliG * rng.normal();
+    drift_.push_back(d);
+    bias_.push_back(b);
   }
-  // Ground points along the corridor both robots overfly.
+  // Ground points along the corridor the robots overfly.
   models::Rng rng(seed_, 0, kStreamScene);
-  const double north0 = -400.0, north1 = cfg_.speed * (cfg_.duration + cfg_.lead) + 400.0, half_width = 450.0;
+  const double north0 = -400.0 + cfg_.speed * std::min(0.0, cfg_.ahead_of_II(cfg_.robots() - 1)), north1 = cfg_.speed * (cfg_.duration + cfg_.lead) + 400.0, half_width = 450.0;
   const auto n = static_cast<long>(cfg_.landmark_density * (north1 - north0) * 2.0 * half_width);
   landmarks_.reserve(static_cast<std::size_t>(std::max(0L, n)));
   for (long k = 0; k < n; ++k) {
@@ -124,7 +134,7 @@ std::uint64_t FormationSimulation::image_stream(std::size_t event) { return mode
 NavState FormationSimulation::initial_estimate(int robot) const {
   // Initial errors (Table 2): dP, dV, dPsi drawn, the estimate set from the truth by the conventions of inertial.hpp;
   // the estimated drift and bias start at zero, so dd = d, db = b.
-  const RobotErrorSigmas& s = cfg_.sigmas[static_cast<std::size_t>(robot)];
+  const RobotErrorSigmas& s = cfg_.sigmas_of(robot);
   models::Rng rng(seed_, static_cast<std::uint64_t>(robot), kStreamInitialError);
   const NavState t0 = truth(robot, 0.0);
   Vector3d dP, dV, dPsi;
@@ -150,7 +160,7 @@ ImuReading FormationSimulation::imu_reading(int robot) const {
 
 NavState FormationSimulation::truth(int robot, double t) const {
   NavState x;
-  x.p = Vector3d(cfg_.speed * (t + (robot == 0 ? cfg_.lead : 0.0)), 0.0, -cfg_.altitude);
+  x.p = Vector3d(cfg_.speed * (t + cfg_.ahead_of_II(robot)), 0.0, -cfg_.altitude);
   x.v = Vector3d(cfg_.speed, 0.0, 0.0);
   x.euler.setZero();
   x.drift = drift_[static_cast<std::size_t>(robot)];
@@ -217,6 +227,10 @@ ThreeViewFeatures FormationSimulation::match(const std::array<NavState, 3>& view
 }
 
 FormationRun FormationSimulation::run(double sample_every) {
+  if (!cfg_.followers.empty()) throw std::invalid_argument("formation: run() is the two-robot study; followers run as a team of nodes");
+  for (const ThreeViewEvent& e : cfg_.schedule)
+    if (e.updated != 1 || e.partner != 0)
+      throw std::invalid_argument("formation: run() updates robot II with robot I's images only");
   const double rate = cfg_.imu_rate, dt = 1.0 / rate;
   const long K = std::lround(cfg_.duration * rate);
   const auto step_of = [rate](double t) { return std::lround(t * rate); };

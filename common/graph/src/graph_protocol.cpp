@@ -1,5 +1,6 @@
 #include "coopnav/graph/graph_protocol.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -83,6 +84,22 @@ PreparedUpdate prepare_update(const CooperativeGraph& graph, const std::vector<I
     }
   }
   return u;
+}
+
+GraphUpdateMsg compact(const GraphUpdateMsg& m) {
+  GraphUpdateMsg c = m;
+  const Eigen::Index n = m.K.rows();
+  c.K = MatrixXd::Identity(n, n);
+  for (ParticipantMsg& p : c.participants) {
+    const MatrixXd KD = m.K * p.D;
+    MatrixXd N = KD * p.R * KD.transpose();
+    N = 0.5 * (N + N.transpose());
+    const Eigen::SelfAdjointEigenSolver<MatrixXd> eig(N);
+    p.H = m.K * p.H;
+    p.D = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+    p.R = MatrixXd::Identity(n, n);
+  }
+  return c;
 }
 
 GraphUpdateMsg perform_update(CooperativeGraph& graph, const std::vector<ParticipantMsg>& participants) {

@@ -7,7 +7,9 @@
 #include "coopnav/datasets/mrclam_run.hpp"
 #include "coopnav/datasets/openvins_stream.hpp"
 #include "coopnav/io/scenario.hpp"
+#include "coopnav/io/graph_scenario.hpp"
 #include "coopnav/io/vio_scenario.hpp"
+#include "coopnav/protocol/graph_team.hpp"
 #include "coopnav/sim/simulator.hpp"
 
 namespace coopnav::process {
@@ -60,10 +62,48 @@ void keep_only(protocol::RunInput& in, int robot) {
 
 }  // namespace
 
+graph::FormationConfig formation_config(const io::GraphScenario& s) {
+  graph::FormationConfig c;
+  c.speed = s.speed;
+  c.altitude = s.altitude;
+  c.lead = s.lead;
+  c.imu_rate = s.imu_rate;
+  c.duration = s.duration;
+  c.pixel_sigma = s.pixel_sigma;
+  for (std::size_t r = 0; r < s.sigmas.size(); ++r) {
+    const auto& a = s.sigmas[r];
+    const graph::RobotErrorSigmas sigmas{a.position, a.velocity, a.attitude_deg, a.drift_deg_hr, a.bias_mg};
+    if (r < 2) c.sigmas[r] = sigmas;
+    else c.followers.push_back({a.behind, sigmas});
+  }
+  if (!s.schedule.empty()) {
+    c.schedule.clear();
+    for (const auto& e : s.schedule) c.schedule.push_back({e.t[0], e.t[1], e.t[2], e.updated - 1, e.partner - 1});
+  }
+  c.max_in_all = s.max_in_all;
+  c.max_in_23 = s.max_in_23;
+  c.max_in_12 = s.max_in_12;
+  c.landmark_density = s.landmark_density;
+  c.relief = s.relief;
+  c.bias_compensation = s.bias_compensation;
+  c.iterations = s.iterations;
+  return c;
+}
+
 TeamSource load_team_source(const SourceOptions& o, std::optional<int> only_robot) {
   TeamSource src;
   if (!o.scenario.empty() == !o.dataset.empty()) {
     throw std::invalid_argument("give exactly one of --scenario FILE and --dataset DIR");
+  }
+  if (!o.scenario.empty() && io::is_graph_scenario(o.scenario)) {
+    const io::GraphScenario s = io::load_graph_scenario(o.scenario);
+    if (only_robot && (*only_robot < 1 || *only_robot > static_cast<int>(s.sigmas.size())))
+      throw std::invalid_argument("robot " + std::to_string(*only_robot) + " is not in scenario " + o.scenario +
+                                  " (robots 1.." + std::to_string(s.sigmas.size()) + ")");
+    src.name = s.name;
+    src.default_algorithm = "graph";
+    src.input = protocol::formation_run_input(formation_config(s), s.seed + o.run, s.step);
+    return src;
   }
   if (!o.scenario.empty() && io::is_vio_scenario(o.scenario)) {
     const io::VioScenario s = io::load_vio_scenario(o.scenario);

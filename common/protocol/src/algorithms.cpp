@@ -27,6 +27,13 @@ const std::vector<AlgorithmSpec>& algorithm_registry() {
        true, &make_cec_vio_node, nullptr, Sensors::VisualInertial, false, &make_cec_vio_centre_node},
       {"disc_vio", {}, "DISC-VIO (Zhu et al. Sec. IV): each robot its own state, covariance intersection with its "
        "neighbours' replies, no centre", false, &make_disc_vio_node, nullptr, Sensors::VisualInertial, false},
+      {"graph", {"indelman"}, "graph-based cooperative navigation (Indelman et al. 2012): three-view updates, "
+       "cross-covariances on demand from each robot's copy of the graph", false, &make_graph_node, nullptr,
+       Sensors::Inertial, false},
+      {"graph_neglect", {}, "the graph method with every cross-covariance taken as zero (Indelman et al. Figs. 11-12)",
+       false, &make_graph_neglect_node, nullptr, Sensors::Inertial, false},
+      {"ins", {}, "each robot its strapdown INS alone, no update (it still broadcasts its solution)", false,
+       &make_ins_node, nullptr, Sensors::Inertial, false},
   };
   return registry;
 }
@@ -55,7 +62,8 @@ Algorithm algorithm_from_string(const std::string& name) {
 
 std::unique_ptr<AgentNode> make_agent_node(Algorithm algorithm, const TeamConfig& team, estimation::RobotInit self,
                                            long step0, double t0, transport::Bus& bus,
-                                           transport::MessageValidator& validator, const data::VioRobot* vio) {
+                                           transport::MessageValidator& validator, const data::VioRobot* vio,
+                                           const data::InertialRobot* inertial) {
   if (!algorithm.distributed()) {
     throw std::invalid_argument("no distributed node for algorithm " + algorithm.name());
   }
@@ -63,7 +71,11 @@ std::unique_ptr<AgentNode> make_agent_node(Algorithm algorithm, const TeamConfig
     throw std::invalid_argument(algorithm.name() + " is a visual-inertial algorithm: robot " + std::to_string(self.id) +
                                 " has no visual-inertial start (a planar scenario?)");
   }
-  return algorithm.spec().make_node(NodeSetup{team, std::move(self), step0, t0, bus, validator, vio});
+  if (algorithm.sensors() == Sensors::Inertial && !inertial) {
+    throw std::invalid_argument(algorithm.name() + " is an inertial algorithm: robot " + std::to_string(self.id) +
+                                " has no inertial start (not a `type: graph` scenario?)");
+  }
+  return algorithm.spec().make_node(NodeSetup{team, std::move(self), step0, t0, bus, validator, vio, inertial});
 }
 
 std::unique_ptr<CenterNode> make_center_node(Algorithm algorithm, CenterSetup setup) {

@@ -168,10 +168,10 @@ TeamRunResult run_team_in_process(const sim::Simulator& sim, Algorithm algorithm
 
 TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, const InProcessFaults& faults,
                                   const StepObserver& observe) {
-  if ((algorithm.sensors() == Sensors::VisualInertial) != input.visual_inertial()) {
-    throw std::invalid_argument(algorithm.name() + " takes " +
-                                (input.visual_inertial() ? "planar steps" : "visual-inertial frames") +
-                                "; this run's input has the other kind");
+  const Sensors kind = input.inertial() ? Sensors::Inertial : input.visual_inertial() ? Sensors::VisualInertial : Sensors::Planar;
+  if (algorithm.sensors() != kind) {
+    throw std::invalid_argument(algorithm.name() + " takes " + to_string(algorithm.sensors()) + " input; this run's is " +
+                                to_string(kind));
   }
   if (!algorithm.distributed()) return algorithm.spec().run_joint(input);
 
@@ -220,7 +220,8 @@ TeamRunResult run_team_in_process(const RunInput& input, Algorithm algorithm, co
     m.bus = network.join(init.id);
     m.validator = std::make_unique<transport::MessageValidator>(desc);
     const data::VioRobot* vio = input.visual_inertial() ? &input.vio_robots.at(init.id) : nullptr;
-    m.node = make_agent_node(algorithm, team, init, 0, 0.0, *m.bus, *m.validator, vio);
+    const data::InertialRobot* ins = input.inertial() ? &input.inertial_robots.at(init.id) : nullptr;
+    m.node = make_agent_node(algorithm, team, init, 0, 0.0, *m.bus, *m.validator, vio, ins);
     result.robots[init.id] = {init.id, {input.visual_inertial() ? m.node->estimate() : StepEstimate{0, 0.0, init.x0, init.P0}}};
     members.emplace(init.id, std::move(m));
   }

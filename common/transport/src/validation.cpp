@@ -582,8 +582,10 @@ std::optional<Rejection> MessageValidator::check_body(const msg::InformationSet&
   const long n = m.P().rows();
   COOPNAV_TRY(c.matrix(m.P(), n, n, "P"));
   COOPNAV_TRY(c.matrix(m.R(), -1, -1, "R"));
-  for (const auto* M : {&m.Phi_alpha_beta(), &m.Q_alpha_beta(), &m.Phi_beta_gamma(), &m.Q_beta_gamma()}) {
-    COOPNAV_TRY(c.matrix(*M, n, n, "transition/noise matrix"));
+  for (const auto* M : {&m.Phi_alpha_beta(), &m.Q_alpha_beta()}) COOPNAV_TRY(c.matrix(*M, n, n, "transition/noise matrix"));
+  // beta -> gamma: absent (0 x 0) when the thread does not go on past t_i.
+  for (const auto* M : {&m.Phi_beta_gamma(), &m.Q_beta_gamma()}) {
+    if (M->rows() != 0 || M->cols() != 0) COOPNAV_TRY(c.matrix(*M, n, n, "transition/noise matrix"));
   }
   if (!std::isfinite(m.t_alpha()) || !std::isfinite(m.t_gamma())) return fail(reject::kNotFinite, "t_alpha/t_gamma");
   return {};

@@ -18,6 +18,7 @@
 #include "coopnav/estimation/ci_agent.hpp"
 #include "coopnav/estimation/common.hpp"
 #include "coopnav/estimation/imdcl_agent.hpp"  // TeamMember
+#include "coopnav/graph/three_view_update.hpp"
 #include "coopnav/models/sensor_data.hpp"
 #include "coopnav/transport/validation.hpp"   // TeamDescription
 #include "coopnav/vio/comm_graph.hpp"
@@ -40,7 +41,20 @@ struct TeamConfig {
   /// Visual-inertial, DISC-VIO: the CI weights (26) and schedule every robot uses (the scenario's disc_vio:).
   vio::CiOptions disc_ci;
   vio::CiSchedule disc_schedule = vio::CiSchedule::kPerImage;
+  /// Inertial (the graph method): the camera, pixel noise and update options every robot uses.
+  graph::ThreeViewUpdateOptions three_view;
+  /// Inertial: every robot's P0, the first node of its thread in every copy of the graph.
+  std::map<int, Eigen::MatrixXd> thread_covariance;
 };
+
+/// An inertial robot (the graph method of Indelman et al.): its INS start and the covariance of its error (55).
+struct InertialRobot {
+  int id = 0;
+  graph::NavState initial;
+  graph::Matrix15d P0 = graph::Matrix15d::Zero();
+};
+
+
 
 /// A visual-inertial robot: its filter's initial state and options.
 struct VioRobot {
@@ -66,21 +80,34 @@ struct RunInput {
   std::map<int, VioRobot> vio_robots;
   std::map<int, std::vector<VisualInertialFrame>> frames;
 
+  /// Inertial (empty otherwise): each robot's INS start and its steps 1..K (all robots share the tick grid); `robots`
+  /// then holds each robot's id, x0 = nav_vector(initial), P0; `truth` the true nav_vector at steps 0..K.
+  std::map<int, InertialRobot> inertial_robots;
+  std::map<int, std::vector<InertialStep>> inertial_steps;
+
   bool in_team(int robot, long step) const {
     auto it = leave_step.find(robot);
     return it == leave_step.end() || step < it->second;
   }
   bool visual_inertial() const { return !vio_robots.empty(); }
+  bool inertial() const { return !inertial_robots.empty(); }
   std::size_t num_steps() const {
+    if (inertial()) return inertial_steps.empty() ? 0 : inertial_steps.begin()->second.size();
     if (!visual_inertial()) return steps.size();
     std::size_t n = 0;
     for (const auto& [_, f] : frames) n = std::max(n, f.size());
     return n;
   }
   /// The step number of step index k (planar: steps[k].step, 1-based; visual-inertial: k + 1).
-  long step_number(std::size_t k) const { return visual_inertial() ? static_cast<long>(k) + 1 : steps.at(k).step; }
+  long step_number(std::size_t k) const {
+    return visual_inertial() || inertial() ? static_cast<long>(k) + 1 : steps.at(k).step;
+  }
   /// Its time (visual-inertial: the latest camera time of the robots that have frame k).
   double step_time(std::size_t k) const {
+    if (inertial()) {
+      const InertialStep& s = inertial_steps.begin()->second.at(k);
+      return static_cast<double>(s.tick) * s.dt;
+    }
     if (!visual_inertial()) return steps.at(k).t;
     double t = 0.0;
     bool any = false;
@@ -96,6 +123,12 @@ struct RunInput {
   /// Throws std::runtime_error when it has none.
   SensorFrame frame(int robot, std::size_t k) const {
     const long step = step_number(k);
+    if (inertial()) {
+      auto it = inertial_steps.find(robot);
+      if (it == inertial_steps.end() || k >= it->second.size())
+        throw std::runtime_error("no inertial step for robot " + std::to_string(robot) + " at step " + std::to_string(step));
+      return it->second[k];
+    }
     if (visual_inertial()) {
       auto it = frames.find(robot);
       if (it == frames.end() || k >= it->second.size())

@@ -52,9 +52,12 @@ struct RobotErrorSigmas {
   Matrix15d covariance() const;
 };
 
-/// One three-view measurement: robot I's images at t1 < t2, robot II's at t3 (robot II is updated at t3).
+/// One three-view measurement: robot I's images at t1 < t2, robot II's at t3 (robot II is updated at t3). With
+/// followers (FormationConfig::followers), any robot `updated` with any other's (`partner`) images; robot indices
+/// (0 = robot I, 1 = robot II, 2.. the followers).
 struct ThreeViewEvent {
   double t1 = 0.0, t2 = 0.0, t3 = 0.0;
+  int updated = 1, partner = 0;
 };
 
 /// How the cross-covariances enter the update.
@@ -105,6 +108,20 @@ struct FormationConfig {
   int linear_measurement = 0;
   /// kFixedLagSmoother: the lag w, clones kept per robot (at its image times; the oldest is marginalized).
   int smoother_window = 30;
+  /// Robots beyond the paper's two (indices 2, 3, ...), on the same path, each `behind` s behind the one before it
+  /// (the first behind robot II). Only the team run of the nodes takes them (protocol/graph_team.hpp); run() is the
+  /// paper's two-robot study and refuses them.
+  struct Follower {
+    double behind = 2.0;
+    RobotErrorSigmas sigmas{100.0, 0.3, 0.1, 10.0, 10.0};
+  };
+  std::vector<Follower> followers;
+  int robots() const { return 2 + static_cast<int>(followers.size()); }
+  const RobotErrorSigmas& sigmas_of(int robot) const {
+    return robot < 2 ? sigmas[static_cast<std::size_t>(robot)] : followers.at(static_cast<std::size_t>(robot - 2)).sigmas;
+  }
+  /// s robot `robot` flies ahead of robot II (robot I: lead; robot II: 0; followers: minus the sum of `behind`).
+  double ahead_of_II(int robot) const;
 
 };
 
@@ -170,7 +187,7 @@ private:
   FormationConfig cfg_;
   std::uint64_t seed_;
   std::vector<Eigen::Vector3d> landmarks_;  ///< sorted by north
-  std::array<Eigen::Vector3d, 2> drift_, bias_;
+  std::vector<Eigen::Vector3d> drift_, bias_;
 };
 
 /// Monte Carlo statistics at each sample time (the runs must share the schedule and the sampling).

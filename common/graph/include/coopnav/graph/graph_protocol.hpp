@@ -71,6 +71,13 @@ PreparedUpdate prepare_update(const CooperativeGraph& graph, const std::vector<I
 /// the graph is untouched.
 GraphUpdateMsg perform_update(CooperativeGraph& graph, const std::vector<ParticipantMsg>& participants);
 
+/// The same update relation in its smallest form, for the wire: per participant the arc weight and the noise of
+/// (24)/(38) are all the graph keeps, so K becomes I (n x n), H_i becomes K H_i, D_i a square factor F_i of the arc's
+/// noise K D_i R_i (K D_i)^T (F_i F_i^T, from its eigen-decomposition) and R_i = I. An update with a long measurement
+/// (a three-view one: 50 rows, 80 pixel coordinates per view) shrinks from ~300 kB to ~40 kB. Applying it gives the
+/// graph the same relation up to rounding (every copy applies the same compact message, so they stay identical).
+GraphUpdateMsg compact(const GraphUpdateMsg& message);
+
 /// Every other robot's step 3: the same insertions and update relation with the broadcast gain and
 /// cross-covariances. Refuses (std::invalid_argument naming what is wrong, graph untouched) a message out of order,
 /// of the wrong sizes, with a NaN, of an unknown robot, or that does not fit this copy of the graph.

@@ -1,5 +1,5 @@
-// Where a process's sensor data comes from: a simulated scenario (--scenario, Monte Carlo run --run: planar, or
-// `type: vio` visual-inertial) or a real dataset (--dataset DIR: UTIAS MRCLAM format, with --dataset-config for
+// Where a process's sensor data comes from: a simulated scenario (--scenario, Monte Carlo run --run: planar,
+// `type: vio` visual-inertial, or `type: graph` inertial with three-view images) or a real dataset (--dataset DIR: UTIAS MRCLAM format, with --dataset-config for
 // noise and replay options). Agents keep only their own robot's odometry and measurements, or frames.
 #pragma once
 
@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "coopnav/datasets/mrclam_run.hpp"
+#include "coopnav/graph/formation.hpp"
+#include "coopnav/io/graph_scenario.hpp"
 #include "coopnav/protocol/team_runner.hpp"
 #include "coopnav/vio_sim/team.hpp"
 
@@ -41,6 +43,9 @@ struct TeamSource {
   long num_steps() const { return static_cast<long>(input.num_steps()); }
   std::vector<int> robot_ids() const;
 };
+
+/// The formation of a `type: graph` scenario (io/graph_scenario.hpp).
+graph::FormationConfig formation_config(const io::GraphScenario& scenario);
 
 /// Throws io::ConfigError / datasets::DatasetError / std::invalid_argument naming what is wrong.
 TeamSource load_team_source(const SourceOptions& options, std::optional<int> only_robot = std::nullopt);

@@ -16,7 +16,11 @@ namespace coopnav::protocol {
 struct TeamRunResult;
 
 /// The sensor frames an algorithm's nodes take (data/sensor_frame.hpp).
-enum class Sensors { Planar, VisualInertial };
+enum class Sensors { Planar, VisualInertial, Inertial };
+/// The kind of a run's input.
+inline const char* to_string(Sensors s) {
+  return s == Sensors::Planar ? "planar" : s == Sensors::VisualInertial ? "visual-inertial" : "inertial";
+}
 
 /// What a node factory is given. `bus`, `validator` and `vio` outlive the node.
 struct NodeSetup {
@@ -27,6 +31,7 @@ struct NodeSetup {
   transport::Bus& bus;
   transport::MessageValidator& validator;
   const data::VioRobot* vio = nullptr;  ///< visual-inertial: the filter's start and options
+  const data::InertialRobot* inertial = nullptr;  ///< inertial: the INS start
 };
 
 struct AlgorithmSpec {
@@ -77,7 +82,8 @@ inline bool needs_fusion_center(Algorithm a) { return a.needs_fusion_center(); }
 std::unique_ptr<AgentNode> make_agent_node(Algorithm algorithm, const TeamConfig& team, estimation::RobotInit self,
                                            long step0, double t0, transport::Bus& bus,
                                            transport::MessageValidator& validator,
-                                           const data::VioRobot* vio = nullptr);
+                                           const data::VioRobot* vio = nullptr,
+                                           const data::InertialRobot* inertial = nullptr);
 
 /// The centre of an algorithm that needs one; std::invalid_argument for one that does not.
 std::unique_ptr<CenterNode> make_center_node(Algorithm algorithm, CenterSetup setup);
@@ -91,6 +97,9 @@ std::unique_ptr<AgentNode> make_ci_node(NodeSetup setup);
 std::unique_ptr<AgentNode> make_msckf_node(NodeSetup setup);
 std::unique_ptr<AgentNode> make_cec_vio_node(NodeSetup setup);
 std::unique_ptr<AgentNode> make_disc_vio_node(NodeSetup setup);
+std::unique_ptr<AgentNode> make_graph_node(NodeSetup setup);
+std::unique_ptr<AgentNode> make_graph_neglect_node(NodeSetup setup);
+std::unique_ptr<AgentNode> make_ins_node(NodeSetup setup);
 std::unique_ptr<CenterNode> make_fusion_center_node(CenterSetup setup);
 std::unique_ptr<CenterNode> make_cec_vio_centre_node(CenterSetup setup);
 

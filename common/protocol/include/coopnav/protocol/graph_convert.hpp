@@ -5,7 +5,10 @@
 
 #include <cstdint>
 
+#include <vector>
+
 #include "Graph.h"
+#include "coopnav/data/sensor_frame.hpp"
 #include "coopnav/graph/graph_protocol.hpp"
 
 namespace coopnav::protocol {
@@ -16,5 +19,19 @@ msg::GraphUpdate to_msg(const graph::GraphUpdateMsg& m, std::uint32_t sender);
 /// cross-covariance index outside the participants or given twice or missing, a participant without matrices.
 /// Sizes and values are checked again by apply_update against the graph.
 graph::GraphUpdateMsg from_msg(const msg::GraphUpdate& m);
+
+/// Step 2 as sent: the information set, with the navigation solution zeta_i and the image y_i it was taken with.
+struct InformationSetReply {
+  int requester = -1;
+  long slot_step = 0;  ///< the step of the requester's measurement (request_id)
+  graph::InformationSetMsg set;
+  graph::NavState nav;
+  std::vector<data::ImagePoint> image;  ///< empty: the sender has no image at that time
+  double pixel_variance = 0.0;          ///< R = pixel_variance I
+};
+msg::InformationSet to_msg(const InformationSetReply& r);
+/// std::invalid_argument naming what is malformed (zeta not 15 numbers, y not (id, u, v) triples or an id that is
+/// not an integer, R not 1 x 1 and positive, a matrix whose size is not its number of values).
+InformationSetReply from_msg(const msg::InformationSet& m);
 
 }  // namespace coopnav::protocol
