@@ -105,6 +105,8 @@ public:
     nlohmann::json j;
     j["digest"] = std::to_string(node_->digest());  // a string: JSON readers lose 64-bit integers
     j["graph_updates"] = node_->graph().updates();
+    j["graph_nodes"] = node_->graph().size();
+    j["graph_cut_tick"] = node_->graph().cut();
     j["updates_made"] = node_->updates_made();
     j["partners_left_out"] = node_->partners_left_out();
     j["refused"] = node_->refused();

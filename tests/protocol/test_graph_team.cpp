@@ -30,6 +30,7 @@ struct TeamRun {
   TeamRunResult result;
   std::map<int, std::vector<std::uint64_t>> digests;  // per robot, after every step
   std::map<int, long> updates, left_out;
+  std::size_t most_nodes = 0;  // the largest copy of the graph at the end of a step
 };
 
 TeamRun run_graph_team(const data::RunInput& input, const std::string& algorithm, const InProcessFaults& faults = {}) {
@@ -39,6 +40,7 @@ TeamRun run_graph_team(const data::RunInput& input, const std::string& algorithm
     out.digests[id].push_back(g.digest());
     out.updates[id] = g.updates_made();
     out.left_out[id] = g.partners_left_out();
+    out.most_nodes = std::max(out.most_nodes, g.graph().size());
   });
   return out;
 }
@@ -95,6 +97,35 @@ TEST(GraphTeam, NodesOverTheBusEqualTheInProcessFormation) {
 
 TEST(GraphTeam, NeglectVariantEqualsTheInProcessFormation) {
   expect_equal_to_formation(graph::CrossCovarianceUse::kNeglect, "graph_neglect");
+}
+
+TEST(GraphTeam, ABoundedGraphKeepsTheEstimatesAndStaysSmall) {
+  // The paper's 100 s study with every copy evicting what is older than 15 s at every step (the schedule's
+  // information sets are at most 4 s old): the same estimates as with the whole graph (the eviction is exact, to
+  // rounding), copies equal, and the graph no larger than the last 15 s need.
+  FormationConfig cfg;
+  const data::RunInput whole = formation_run_input(cfg, 21), bounded = formation_run_input(cfg, 21, 0.1, 15.0);
+  const TeamRun a = run_graph_team(whole, "graph"), b = run_graph_team(bounded, "graph");
+  EXPECT_EQ(b.updates.at(kFormationRobotII), static_cast<long>(cfg.schedule.size()));
+  EXPECT_EQ(b.digests.at(kFormationRobotI), b.digests.at(kFormationRobotII));
+  const auto& ea = a.result.robots.at(kFormationRobotII).estimates;
+  const auto& eb = b.result.robots.at(kFormationRobotII).estimates;
+  ASSERT_EQ(ea.size(), eb.size());
+  double worst_x = 0.0, worst_P = 0.0;
+  for (std::size_t k = 0; k < ea.size(); ++k) {
+    const graph::Vector15d d = node_error(whole, kFormationRobotII, ea[k]) - node_error(bounded, kFormationRobotII, eb[k]);
+    worst_x = std::max(worst_x, d.cwiseQuotient(ea[k].P.diagonal().cwiseSqrt()).cwiseAbs().maxCoeff());
+    worst_P = std::max(worst_P, max_relative(eb[k].P, ea[k].P));
+  }
+  EXPECT_LT(worst_x, 1e-9);
+  EXPECT_LT(worst_P, 1e-9);
+  std::printf("graph nodes: whole %zu, bounded to 15 s %zu\n", a.most_nodes, b.most_nodes);
+  EXPECT_LT(b.most_nodes, a.most_nodes);
+  // A request older than the horizon is left out: with a 1 s horizon every information set (2.2-4.7 s old) is.
+  const TeamRun c = run_graph_team(formation_run_input(cfg, 21, 0.1, 1.0), "graph");
+  EXPECT_EQ(c.updates.at(kFormationRobotII), 0);
+  EXPECT_EQ(c.left_out.at(kFormationRobotII), static_cast<long>(cfg.schedule.size()));
+  EXPECT_EQ(c.digests.at(kFormationRobotI), c.digests.at(kFormationRobotII));
 }
 
 TEST(GraphTeam, InertialOnlyNeverUpdates) {

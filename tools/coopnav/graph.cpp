@@ -143,7 +143,7 @@ void run_graph_mc(const McOptions& o) {
     ordered_parallel(
         static_cast<std::size_t>(o.runs), jobs,
         [&](std::size_t i) {
-          const data::RunInput in = protocol::formation_run_input(cfg, s.seed + o.seed_offset + i, s.step);
+          const data::RunInput in = protocol::formation_run_input(cfg, s.seed + o.seed_offset + i, s.step, s.horizon_s);
           std::map<int, std::uint64_t> digest;
           Outcome r;
           const auto result = protocol::run_team_in_process(in, algorithm, {}, [&](int id, const protocol::AgentNode& n) {
@@ -208,7 +208,7 @@ void run_graph_processes(const VioRunOptions& o) {
   const fs::path out = o.out.empty() ? fs::path("runs") / ("run_" + s.name + "_" + utc_stamp("%Y%m%d-%H%M%S")) : fs::path(o.out);
   fs::remove_all(out);
   fs::create_directories(out);
-  const data::RunInput in = protocol::formation_run_input(process::formation_config(s), s.seed + o.run, s.step);
+  const data::RunInput in = protocol::formation_run_input(process::formation_config(s), s.seed + o.run, s.step, s.horizon_s);
   const long steps = static_cast<long>(in.num_steps());
   process::LaunchSpec spec;
   spec.bin_dir = process::executable_dir();

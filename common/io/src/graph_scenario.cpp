@@ -12,7 +12,7 @@ GraphScenario parse(const YAML::Node& node, const std::string& file) {
   const Field root(node, "", file, 1);
   if (!root.is_map()) root.fail("expected the scenario to be a map with keys name, type, seed, ...");
   root.allow_keys({"name", "type", "seed", "duration", "step", "formation", "camera", "robots", "schedule", "matches",
-                   "scene", "update"});
+                   "scene", "update", "graph"});
   root.req("type").one_of({"graph"});
   GraphScenario s;
   s.source_file = file;
@@ -82,6 +82,10 @@ GraphScenario parse(const YAML::Node& node, const std::string& file) {
     if (auto g = f->opt("landmark_density")) s.landmark_density = g->positive();
     if (auto g = f->opt("relief")) s.relief = g->non_negative();
   }
+  if (auto f = root.opt("graph")) {
+    f->allow_keys({"horizon_s"});
+    if (auto g = f->opt("horizon_s")) s.horizon_s = g->non_negative();
+  }
   if (auto f = root.opt("update")) {
     f->allow_keys({"bias_compensation", "iterations"});
     if (auto g = f->opt("bias_compensation")) s.bias_compensation = g->boolean();
@@ -127,6 +131,7 @@ nlohmann::json to_json(const GraphScenario& s) {
   j["matches"] = {{"max_in_all", s.max_in_all}, {"max_in_23", s.max_in_23}, {"max_in_12", s.max_in_12}};
   j["scene"] = {{"landmark_density", s.landmark_density}, {"relief", s.relief}};
   j["update"] = {{"bias_compensation", s.bias_compensation}, {"iterations", s.iterations}};
+  j["graph"] = {{"horizon_s", s.horizon_s}};
   return j;
 }
 

@@ -102,7 +102,7 @@ TeamSource load_team_source(const SourceOptions& o, std::optional<int> only_robo
                                   " (robots 1.." + std::to_string(s.sigmas.size()) + ")");
     src.name = s.name;
     src.default_algorithm = "graph";
-    src.input = protocol::formation_run_input(formation_config(s), s.seed + o.run, s.step);
+    src.input = protocol::formation_run_input(formation_config(s), s.seed + o.run, s.step, s.horizon_s);
     return src;
   }
   if (!o.scenario.empty() && io::is_vio_scenario(o.scenario)) {

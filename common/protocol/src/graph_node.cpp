@@ -91,6 +91,12 @@ void GraphNode::start_frame(SensorFrame frame) {
   for (const auto& r : s->imu) ins_.propagate(r, s->dt);
   tick_ = s->tick;
   dt_ = s->dt;
+  if (team_.graph_horizon_ticks > 0 && tick_ - team_.graph_horizon_ticks > graph_.cut()) {
+    // Every copy holds the same graph here (every slot of the last step applied) and cuts at the same tick.
+    const long cut = tick_ - team_.graph_horizon_ticks;
+    graph_.evict_before(static_cast<double>(cut));
+    images_.erase(images_.begin(), images_.lower_bound(cut));
+  }
   if (s->image) {
     ins_.mark(tick_);
     images_[tick_] = *s->image;

@@ -6,7 +6,7 @@
 
 namespace coopnav::protocol {
 
-data::RunInput formation_run_input(const graph::FormationConfig& cfg, std::uint64_t seed, double step_s) {
+data::RunInput formation_run_input(const graph::FormationConfig& cfg, std::uint64_t seed, double step_s, double horizon_s) {
   graph::FormationSimulation sim(cfg, seed);
   const double dt = 1.0 / cfg.imu_rate;
   const long per_step = std::lround(step_s * cfg.imu_rate);
@@ -20,6 +20,8 @@ data::RunInput formation_run_input(const graph::FormationConfig& cfg, std::uint6
   data::RunInput in;
   in.dt = step_s;
   in.team.three_view = graph::three_view_options(cfg);
+  if (!(horizon_s >= 0.0) || !std::isfinite(horizon_s)) throw std::invalid_argument("formation: the graph's horizon must be >= 0 s");
+  in.team.graph_horizon_ticks = std::lround(horizon_s * cfg.imu_rate);
   for (int r = 0; r < robots; ++r) {
     const int id = r + 1;
     const graph::Matrix15d P0 = cfg.sigmas_of(r).covariance();

@@ -45,6 +45,10 @@ struct TeamConfig {
   graph::ThreeViewUpdateOptions three_view;
   /// Inertial: every robot's P0, the first node of its thread in every copy of the graph.
   std::map<int, Eigen::MatrixXd> thread_covariance;
+  /// Inertial: the bounded graph's policy. At the start of every step each copy evicts what is older than this many
+  /// IMU ticks (CooperativeGraph::evict_before, exact); an information set asked for from before is left out.
+  /// 0: the graph keeps everything.
+  long graph_horizon_ticks = 0;
 };
 
 /// An inertial robot (the graph method of Indelman et al.): its INS start and the covariance of its error (55).

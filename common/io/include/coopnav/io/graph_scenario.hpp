@@ -43,6 +43,7 @@ struct GraphScenario {
   double landmark_density = 4e-4, relief = 10.0;
   bool bias_compensation = true;
   int iterations = 1;
+  double horizon_s = 0.0;  ///< the nodes' bounded graph: evict what is older (0: keep everything)
 };
 
 /// True if the YAML file has `type: graph`.

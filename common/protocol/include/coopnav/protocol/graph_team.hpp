@@ -16,6 +16,8 @@ namespace coopnav::protocol {
 constexpr int kFormationRobotI = 1, kFormationRobotII = 2;
 
 /// std::invalid_argument when the schedule does not fit (times off the step grid, not t1 < t2 < t3 <= duration).
-data::RunInput formation_run_input(const graph::FormationConfig& config, std::uint64_t seed, double step_s = 0.1);
+/// `horizon_s` > 0: the nodes keep a bounded graph (TeamConfig::graph_horizon_ticks).
+data::RunInput formation_run_input(const graph::FormationConfig& config, std::uint64_t seed, double step_s = 0.1,
+                                   double horizon_s = 0.0);
 
 }  // namespace coopnav::protocol
