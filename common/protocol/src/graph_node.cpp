@@ -187,8 +187,8 @@ void GraphNode::on_reply(const msg::InformationSet& m) {
   if (static_cast<int>(m.requester()) != id_) return;
   try {
     InformationSetReply r = from_msg(m);
-    const bool mine_now = slots_known_ && slot_ < slots_.size() && slots_[slot_].updater == id_;
-    if (r.slot_step != step_ || !mine_now) return;  // a late answer to a slot that is over
+    // Kept for this step's slot even if it comes early (a replier may have applied the slots before ours sooner).
+    if (r.slot_step != step_ || step_done()) return;  // a late answer to a slot that is over
     const long tick = std::lround(r.set.t);
     replies_.insert_or_assign({r.set.robot, tick}, std::move(r));
   } catch (const std::exception& e) {
@@ -221,9 +221,9 @@ void GraphNode::advance() {
   }
   const auto next_slot = [this] {
     updates_in_.erase({step_, slots_[slot_].updater});
+    if (slots_[slot_].updater == id_) replies_.clear();
     ++slot_;
     replied_ = false;
-    replies_.clear();
     waited_ = 0;
   };
   while (slot_ < slots_.size()) {

@@ -58,8 +58,6 @@ struct InertialRobot {
   graph::Matrix15d P0 = graph::Matrix15d::Zero();
 };
 
-
-
 /// A visual-inertial robot: its filter's initial state and options.
 struct VioRobot {
   int id = 0;
@@ -102,11 +100,11 @@ struct RunInput {
     for (const auto& [_, f] : frames) n = std::max(n, f.size());
     return n;
   }
-  /// The step number of step index k (planar: steps[k].step, 1-based; visual-inertial: k + 1).
+  /// The step number of step index k (planar: steps[k].step, 1-based; visual-inertial and inertial: k + 1).
   long step_number(std::size_t k) const {
     return visual_inertial() || inertial() ? static_cast<long>(k) + 1 : steps.at(k).step;
   }
-  /// Its time (visual-inertial: the latest camera time of the robots that have frame k).
+  /// Its time (visual-inertial: the latest camera time of the robots that have frame k; inertial: its tick's).
   double step_time(std::size_t k) const {
     if (inertial()) {
       const InertialStep& s = inertial_steps.begin()->second.at(k);
