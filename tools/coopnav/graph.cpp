@@ -85,7 +85,7 @@ nlohmann::json rows_json(const std::vector<graph::FormationRow>& rows) {
     j.push_back({{"t", r.time}, {"after_update", r.after_update}, {"runs", r.runs},
                  {"II_position_mean", v(r.mean_p_II)}, {"II_position_sigma", v(r.sigma_p_II)},
                  {"II_position_filter_sigma", v(r.filter_p_II)}, {"II_velocity_sigma", v(r.sigma_v_II)},
-                 {"II_velocity_filter_sigma", v(r.filter_v_II)}, {"I_position_sigma", v(r.sigma_p_I)},
+                 {"II_velocity_filter_sigma", v(r.filter_v_II)}, {"I_position_mean", v(r.mean_p_I)}, {"I_position_sigma", v(r.sigma_p_I)},
                  {"I_velocity_sigma", v(r.sigma_v_I)}, {"I_velocity_filter_sigma", v(r.filter_v_I)},
                  {"II_position_nees", r.nees_p_II}, {"I_position_nees", r.nees_p_I}});
   }
@@ -96,13 +96,14 @@ void print_rows(const std::string& algorithm, const std::vector<graph::Formation
   const double lo = stats::chi2_quantile(0.025, 3 * runs) / runs, hi = stats::chi2_quantile(0.975, 3 * runs) / runs;
   std::printf("\n%s: robot II position error, m (north, east, down): Monte Carlo mean and sigma over %d runs, filter sigma;"
               " position NEES (95%% bounds [%.2f, %.2f])\n", algorithm.c_str(), runs, lo, hi);
-  std::printf("%7s %1s %26s %26s %26s %8s %8s\n", "t s", "", "mean", "sigma", "filter sigma", "NEES II", "NEES I");
+  std::printf("%7s %1s %26s %26s %26s %8s %8s %8s\n", "t s", "", "mean", "sigma", "filter sigma", "NEES II", "NEES I",
+              "I mean N");
   for (const auto& r : rows) {
     const bool out = r.nees_p_II < lo || r.nees_p_II > hi;
-    std::printf("%7.1f %1s %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %7.2f%s %8.2f\n", r.time,
+    std::printf("%7.1f %1s %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %7.2f%s %8.2f %8.2f\n", r.time,
                 r.after_update ? "+" : "", r.mean_p_II(0), r.mean_p_II(1), r.mean_p_II(2), r.sigma_p_II(0), r.sigma_p_II(1),
                 r.sigma_p_II(2), r.filter_p_II(0), r.filter_p_II(1), r.filter_p_II(2), r.nees_p_II, out ? "!" : " ",
-                r.nees_p_I);
+                r.nees_p_I, r.mean_p_I(0));
   }
   std::fflush(stdout);
 }

@@ -468,6 +468,7 @@ std::vector<FormationRow> summarize(const std::vector<FormationRun>& runs) {
     row.mean_v_II = mean.segment<3>(I::kV);
     row.sigma_v_II = var.segment<3>(I::kV).cwiseSqrt();
     row.filter_v_II = var_P.segment<3>(I::kV).cwiseSqrt();
+    row.mean_p_I = mean_I.segment<3>(I::kP);
     row.sigma_p_I = var_I.segment<3>(I::kP).cwiseSqrt();
     row.sigma_v_I = var_I.segment<3>(I::kV).cwiseSqrt();
     row.sigma_p_ins_II = var_ins.segment<3>(I::kP).cwiseSqrt();

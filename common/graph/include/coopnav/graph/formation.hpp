@@ -198,6 +198,7 @@ struct FormationRow {
   Eigen::Vector3d mean_p_II, sigma_p_II, filter_p_II;  ///< robot II position: mean, std over runs, RMS sqrt(P_ii)
   Eigen::Vector3d mean_v_II, sigma_v_II, filter_v_II;  ///< robot II velocity
   Eigen::Vector3d sigma_p_I, sigma_v_I;                ///< robot I's error sigma
+  Eigen::Vector3d mean_p_I;                            ///< robot I's position error mean (robot II follows it)
   Eigen::Vector3d sigma_p_ins_II;                      ///< robot II's error sigma without updates
   Eigen::Vector3d sigma_psi_II, filter_psi_II;         ///< robot II Euler-angle error (rad): std over runs, filter
   Eigen::Vector3d sigma_b_II, filter_b_II;             ///< robot II accelerometer-bias error (m/s^2)
