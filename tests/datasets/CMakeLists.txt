@@ -14,3 +14,5 @@ coopnav_add_gtest(NAME test_datasets_noise_fit SOURCES test_noise_fit.cpp
   LIBS coopnav_datasets coopnav_mrclam_validation coopnav_sim coopnav_protocol coopnav_io LABELS datasets TIMEOUT 300)
 coopnav_add_gtest(NAME test_datasets_mrclam_recovery SOURCES test_mrclam_recovery.cpp
   LIBS coopnav_datasets coopnav_protocol coopnav_eval LABELS datasets TIMEOUT 300)
+coopnav_add_gtest(NAME test_datasets_euroc_reader SOURCES test_euroc_reader.cpp
+  LIBS coopnav_datasets LABELS datasets TIMEOUT 120)
