@@ -53,7 +53,7 @@ add_subdirectory(fusion_center)
 add_subdirectory(tools)
 
 include(cmake/LayerCheck.cmake)
-foreach(pure coopnav_stats coopnav_models coopnav_estimation coopnav_vio)
+foreach(pure coopnav_stats coopnav_models coopnav_estimation coopnav_vio coopnav_frontend)
   coopnav_forbid_links(${pure} coopnav_msgs coopnav_transport coopnav_convert fastrtps fastcdr)
 endforeach()
 

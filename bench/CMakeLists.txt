@@ -31,3 +31,6 @@ target_compile_options(vio_paper_tables PRIVATE ${COOPNAV_WARNINGS})
 add_executable(graph_formation graph_formation.cpp)
 target_link_libraries(graph_formation PRIVATE coopnav_graph coopnav_stats CLI11::CLI11)
 target_compile_options(graph_formation PRIVATE ${COOPNAV_WARNINGS})
+# Visual front end on the EuRoC clip (docs/FRONTEND.md): per-stage time per frame, cross-robot matching per pair.
+coopnav_add_bench(bench_frontend coopnav_frontend coopnav_datasets)
+target_compile_definitions(bench_frontend PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

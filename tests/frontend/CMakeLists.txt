@@ -1,0 +1,4 @@
+# Tests of common/frontend: synthetic images with known truth (synthetic_scene.hpp), and the real EuRoC clip
+# (skipped with a message when absent; tests/support/test_data.hpp).
+coopnav_add_gtest(NAME test_frontend_tracker SOURCES test_feature_tracker.cpp
+  LIBS coopnav_frontend LABELS frontend TIMEOUT 120)
