@@ -2,7 +2,8 @@
 // 752x480), one thread (cv::setNumThreads(1)). Issue 19 goals: <= 10 ms per frame for extraction + tracking +
 // rejection, <= 5 ms per cross-robot matching of an image pair.
 //
-//   BM_TrackSequence  one FeatureTracker over the 95 cam0 frames per iteration (images decoded beforehand); the
+//   BM_TrackSequence  one FeatureTracker over the 95 cam0 frames per iteration (images decoded beforehand; /0 as
+//                     recorded, a still camera; /1 panned by a few px per frame so that extraction works); the
 //                     counters are the p50 / p95 over every frame of every iteration of each stage's steady_clock
 //                     time (FrameTracks::times), in ms, and the track statistics of the run.
 //   BM_CrossMatch     one cam0 <-> cam1 pair per iteration (the same time stamp; the features of a tracker on each
@@ -17,6 +18,7 @@
 #include <filesystem>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
@@ -81,6 +83,22 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(k, v.size() - 1)];
 }
 
+/// The clip's frames panned by 3.1 px right and 1.3 px down per frame (reflected at the border): the clip itself is
+/// stationary, so this is what makes features leave the image and extraction run on every frame.
+const std::vector<cv::Mat>& panned() {
+  static const std::vector<cv::Mat> p = [] {
+    std::vector<cv::Mat> out;
+    for (std::size_t k = 0; k < clip().images[0].size(); ++k) {
+      const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, 3.1 * static_cast<double>(k), 0, 1, 1.3 * static_cast<double>(k));
+      cv::Mat im;
+      cv::warpAffine(clip().images[0][k], im, m, clip().images[0][k].size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+      out.push_back(im);
+    }
+    return out;
+  }();
+  return p;
+}
+
 void BM_TrackSequence(benchmark::State& state) {
   cv::setNumThreads(1);
   const Clip& c = clip();
@@ -88,11 +106,12 @@ void BM_TrackSequence(benchmark::State& state) {
     state.SkipWithError(c.why.c_str());
     return;
   }
+  const std::vector<cv::Mat>& images = state.range(0) ? panned() : c.images[0];
   std::vector<double> ext, trk, rej, tot;
-  double features = 0.0, tracked = 0.0, frames = 0.0;
+  double features = 0.0, tracked = 0.0, extracted = 0.0, frames = 0.0;
   for (auto _ : state) {
     frontend::FeatureTracker tracker(c.cam[0]);
-    for (const cv::Mat& im : c.images[0]) {
+    for (const cv::Mat& im : images) {
       const frontend::FrameTracks f = tracker.track(im);
       ext.push_back(f.times.extraction_ms);
       trk.push_back(f.times.tracking_ms);
@@ -100,6 +119,7 @@ void BM_TrackSequence(benchmark::State& state) {
       tot.push_back(f.times.total_ms());
       features += static_cast<double>(f.features.size());
       tracked += f.tracked;
+      extracted += f.extracted;
       frames += 1.0;
     }
   }
@@ -113,8 +133,10 @@ void BM_TrackSequence(benchmark::State& state) {
   state.counters["frame_p95_ms"] = percentile(tot, 0.95);
   state.counters["features"] = features / frames;
   state.counters["tracked"] = tracked / frames;
+  state.counters["extracted"] = extracted / frames;
 }
-BENCHMARK(BM_TrackSequence)->Unit(benchmark::kMillisecond)->Iterations(5);
+// Arg 0: the clip as recorded (a still camera); arg 1: panned.
+BENCHMARK(BM_TrackSequence)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 void BM_CrossMatch(benchmark::State& state) {
   cv::setNumThreads(1);
