@@ -84,3 +84,25 @@ TEST(VioSim, ObservationsFollowTheModelAndAreDeterministic) {
   EXPECT_EQ(c.num_map_points(), a.num_map_points());
   EXPECT_NE(c.frames()[3].observations[0].uv, a.frames()[3].observations[0].uv);
 }
+
+TEST(VioSim, FramePoseIsTheCapturePose) {
+  const std::string path = traj("udel_gore");
+  REQUIRE_DATA(path);
+  VioSimConfig cfg;
+  cfg.trajectory_path = path;
+  cfg.duration = 3.0;
+  cfg.pixel_sigma = 0.0;
+  cfg.camera.t_offset = 0.013;  // the capture pose is at IMU time t_cam + C_t_I (7)
+  const VioSimulator sim(cfg);
+  const auto& cam = cfg.camera;
+  for (std::size_t k : {0u, 7u, 20u}) {
+    const auto& f = sim.frames()[k];
+    const TruthState tr = sim.truth(f.t_cam + cam.t_offset);
+    EXPECT_LT(jpl_error(tr.imu.q_I_G, sim.frame_pose(k).q_I_G).norm(), 1e-12);
+    EXPECT_LT((tr.imu.p_G_I - sim.frame_pose(k).p_G_I).norm(), 1e-12);
+    for (const auto& o : f.observations)
+      EXPECT_LT((project(sim.frame_pose(k).q_I_G, sim.frame_pose(k).p_G_I, cam.q_C_I, cam.p_C_I, cam.model,
+                         cam.zeta, sim.map()[o.id]) - o.uv).norm(), 1e-9);
+  }
+  EXPECT_THROW(sim.frame_pose(sim.frames().size()), std::out_of_range);
+}

@@ -125,7 +125,7 @@ VioSimulator::VioSimulator(const VioSimConfig& config, Deferred)
     if (tc + cam.t_offset > t_end_ - 0.05) break;
     const SplineSample s = spline_.evaluate(tc + cam.t_offset);
     t_cams_.push_back(tc);
-    poses_.push_back(CamPose{rot_to_jpl(s.R_G_I.transpose()), s.p_G_I});
+    poses_.push_back(FramePose{rot_to_jpl(s.R_G_I.transpose()), s.p_G_I});
   }
 }
 

@@ -62,6 +62,12 @@ struct TruthState {
 
 class VioSimulator {
 public:
+  /// True IMU pose at the capture of a camera frame (IMU time t_cam + C_t_I, eq. (7)).
+  struct FramePose {
+    vio::JplQuat q_I_G;
+    Eigen::Vector3d p_G_I;
+  };
+
   /// One robot with its own map. Throws std::runtime_error if the trajectory file is missing.
   explicit VioSimulator(const VioSimConfig& config);
   /// Robots in one world sharing one map (see the header comment); map_seed of the first config is used.
@@ -69,6 +75,9 @@ public:
 
   const std::vector<vio::ImuSample>& imu() const { return imu_; }
   const std::vector<vio::CameraFrame>& frames() const { return frames_; }
+  /// The true pose frames()[k]'s noise-free pixels (8)-(9) are projected from (with config().camera); throws
+  /// std::out_of_range. For renderers and scorers, so they need not re-evaluate the spline.
+  const FramePose& frame_pose(std::size_t k) const { return poses_.at(k); }
   std::size_t num_map_points() const { return map_.size(); }
   const std::vector<Eigen::Vector3d>& map() const { return map_; }  ///< G_p_f by id
   /// True IMU state at IMU time t (biases interpolated from the simulated random walk).
@@ -79,10 +88,6 @@ public:
   const BsplineSE3& spline() const { return spline_; }
 
 private:
-  struct CamPose {
-    vio::JplQuat q_I_G;
-    Eigen::Vector3d p_G_I;
-  };
   struct Deferred {};
   VioSimulator(const VioSimConfig& config, Deferred);  ///< truth, IMU, frame poses; no map, no observations
   void extend_map(std::vector<Eigen::Vector3d>& map, models::Rng& rng) const;  ///< pass 1
@@ -95,7 +100,7 @@ private:
   std::vector<Eigen::Vector3d> bg_, ba_;  ///< true biases at the IMU samples
   std::vector<vio::CameraFrame> frames_;
   std::vector<double> t_cams_;
-  std::vector<CamPose> poses_;
+  std::vector<FramePose> poses_;
   std::vector<Eigen::Vector3d> map_;
 };
 
