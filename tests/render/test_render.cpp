@@ -165,7 +165,7 @@ TEST(Render, SubpixelShiftsAreResolved) {
     worst = std::max(worst, (centroid(cam.zeta(2) + d.x(), cam.zeta(3) + d.y()) - ref - d).norm());
   }
   std::printf("subpixel shifts: worst error of the moved centroid %.3f px\n", worst);
-  EXPECT_LT(worst, 0.05);
+  EXPECT_LT(worst, 0.025);  // 0.013 px measured; point-sampled edges (no pre-filter) give 0.048
 }
 
 // A point on the optical axis at several depths: the spread of |I - background| (a scale of the drawn disk that
