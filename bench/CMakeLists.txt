@@ -34,3 +34,6 @@ target_compile_options(graph_formation PRIVATE ${COOPNAV_WARNINGS})
 # Visual front end on the EuRoC clip (docs/FRONTEND.md): per-stage time per frame, cross-robot matching per pair.
 coopnav_add_bench(bench_frontend coopnav_frontend coopnav_datasets)
 target_compile_definitions(bench_frontend PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The image renderer of the VIO simulator (docs/RENDER.md): time per frame.
+coopnav_add_bench(bench_render coopnav_render coopnav_vio_sim)
+target_compile_definitions(bench_render PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

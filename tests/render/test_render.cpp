@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <opencv2/features2d.hpp>
@@ -445,21 +444,3 @@ TEST(Render, BadInputThrows) {
 }
 
 // 752x480 frames with ~120 points: the time per frame (reported; the bound is loose for a shared machine).
-TEST(Render, FrameTime) {
-  REQUIRE_DATA(traj("udel_gore"));
-  const auto cfg = sim_config("udel_gore", vio_sim::VioSimConfig::default_camera(), 3.0);
-  const vio_sim::VioSimulator sim(cfg);
-  RenderOptions opt;
-  opt.noise_sigma = 2.0;
-  const auto t0 = std::chrono::steady_clock::now();
-  const SimRenderer r(sim, opt);
-  const auto t1 = std::chrono::steady_clock::now();
-  std::size_t frames = 0, points = 0;
-  for (std::size_t k = 0; k < sim.frames().size(); ++k, ++frames) points += r.render(k).points.size();
-  const auto t2 = std::chrono::steady_clock::now();
-  const double ms_setup = std::chrono::duration<double, std::milli>(t1 - t0).count();
-  const double ms = std::chrono::duration<double, std::milli>(t2 - t1).count() / static_cast<double>(frames);
-  std::printf("render: set-up %.1f ms, %.2f ms per 752x480 frame (%zu frames, %.0f points in view per frame)\n",
-              ms_setup, ms, frames, static_cast<double>(points) / static_cast<double>(frames));
-  EXPECT_LT(ms, 150.0);
-}
