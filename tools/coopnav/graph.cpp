@@ -55,9 +55,10 @@ std::vector<protocol::Algorithm> graph_algorithms(const std::string& list, const
 
 /// One run as the formation's samples: every `every` steps and at every step of an update of robot II.
 graph::FormationRun as_formation_run(const data::RunInput& in, const protocol::TeamRunResult& r, long every) {
-  std::set<long> update_steps;
-  for (const auto& s : in.inertial_steps.at(kFormationRobotII))
-    if (!s.requests.empty()) update_steps.insert(static_cast<long>(&s - in.inertial_steps.at(kFormationRobotII).data()) + 1);
+  std::set<long> update_steps;  // the step after the one whose broadcast asked for the views
+  const auto& steps_II = in.inertial_steps.at(kFormationRobotII);
+  for (std::size_t k = 0; k < steps_II.size(); ++k)
+    if (!steps_II[k].requests.empty()) update_steps.insert(static_cast<long>(k) + 1);
   graph::FormationRun out;
   const std::size_t K = in.num_steps();
   for (std::size_t k = 0; k <= K; ++k) {
