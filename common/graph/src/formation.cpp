@@ -37,12 +37,6 @@ constexpr std::uint64_t kStreamImuError = 2;      // constant drift and bias of 
 constexpr std::uint64_t kStreamScene = 3;         // the ground points
 constexpr std::uint64_t kStreamImages = 4;        // feature choice and pixel noise of update k: (k << 8) | 4
 
-Matrix3d so3_exp(const Vector3d& phi) {
-  const double a = phi.norm();
-  if (a < 1e-15) return Matrix3d::Identity() + skew(phi);
-  return Eigen::AngleAxisd(a, phi / a).toRotationMatrix();
-}
-
 /// The information set of `robot` at its image `step` in the graph: inserted into its thread (section 6.1) with the
 /// transitions from the previous node and, when the thread goes on, to the next one. Graph times are IMU steps.
 NodeId information_set(CooperativeGraph& graph, int robot, const InsTrack& r, long step) {

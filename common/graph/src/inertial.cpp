@@ -13,16 +13,11 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& w) {
   return S;
 }
 
-namespace {
-
-/// exp([phi]x), Rodrigues.
 Eigen::Matrix3d so3_exp(const Eigen::Vector3d& phi) {
   const double a = phi.norm();
   if (a < 1e-12) return Eigen::Matrix3d::Identity() + skew(phi);
   return Eigen::AngleAxisd(a, phi / a).toRotationMatrix();
 }
-
-}  // namespace
 
 Eigen::Matrix3d dcm_body_to_ned(const Eigen::Vector3d& e) {
   return (Eigen::AngleAxisd(e.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(e.y(), Eigen::Vector3d::UnitY()) *

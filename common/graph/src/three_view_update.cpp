@@ -15,12 +15,6 @@ using Eigen::Vector3d;
 using Eigen::VectorXd;
 using I = ErrorIndex;
 
-Matrix3d so3_exp(const Vector3d& phi) {
-  const double a = phi.norm();
-  if (a < 1e-15) return Matrix3d::Identity() + skew(phi);
-  return Eigen::AngleAxisd(a, phi / a).toRotationMatrix();
-}
-
 // Calls f(features of one feature alone, its pixel-noise columns) for every feature, in the rows' order of (87):
 // N_123 (6 noise columns each), then N_23 and N_12 (4 each).
 template <class F>

@@ -48,6 +48,9 @@ struct ImuReading {
 /// [w]x: the cross-product matrix, [w]x v = w x v.
 Eigen::Matrix3d skew(const Eigen::Vector3d& w);
 
+/// exp([phi]x), Rodrigues (I + [phi]x below 1e-12 rad, where the two agree to the last bit).
+Eigen::Matrix3d so3_exp(const Eigen::Vector3d& phi);
+
 /// C_NED^Body of ZYX Euler angles [roll, pitch, yaw].
 Eigen::Matrix3d dcm_body_to_ned(const Eigen::Vector3d& euler);
 /// The Euler angles [roll, pitch, yaw] of a body-to-NED DCM (pitch in [-pi/2, pi/2]).
