@@ -34,3 +34,7 @@ target_compile_options(graph_formation PRIVATE ${COOPNAV_WARNINGS})
 # Visual front end on the EuRoC clip (docs/FRONTEND.md): per-stage time per frame, cross-robot matching per pair.
 coopnav_add_bench(bench_frontend coopnav_frontend coopnav_datasets)
 target_compile_definitions(bench_frontend PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# VIO Monte Carlo on rendered images beside ideal measurements, with the front end's scores (docs/IMAGES.md).
+add_executable(rendered_vio_figures rendered_vio_figures.cpp)
+target_link_libraries(rendered_vio_figures PRIVATE coopnav_rendered_vio coopnav_vio_sim coopnav_io CLI11::CLI11)
+target_compile_options(rendered_vio_figures PRIVATE ${COOPNAV_WARNINGS})

@@ -99,11 +99,30 @@ TEST(VioScenario, ParsesWithDefaultsOfTableI) {
                io::ConfigError);
 }
 
+TEST(VioScenario, MeasurementsIdealByDefaultRenderedWithItsOptions) {
+  Dir d;
+  const auto ideal = io::load_vio_scenario(d.write("i.yaml", kBase));
+  EXPECT_EQ(ideal.measurements, "ideal");
+  EXPECT_EQ(io::to_json(ideal)["simulation"]["measurements"], "ideal");
+  EXPECT_FALSE(io::to_json(ideal)["simulation"].contains("image_noise"));
+  const auto r = io::load_vio_scenario(d.write(
+      "r.yaml", std::string(kBase) + "simulation: {measurements: rendered, image_noise: 3.5, patch_px: 24, max_features: 120}\n"));
+  EXPECT_EQ(r.measurements, "rendered");
+  EXPECT_EQ(r.image_noise, 3.5);
+  EXPECT_EQ(r.patch_px, 24.0);
+  EXPECT_EQ(r.max_features, 120);
+  EXPECT_EQ(io::to_json(r)["simulation"]["max_features"], 120);
+  const auto defaults = io::load_vio_scenario(d.write("rd.yaml", std::string(kBase) + "simulation: {measurements: rendered}\n"));
+  EXPECT_EQ(defaults.image_noise, 2.0);
+  EXPECT_EQ(defaults.patch_px, 20.0);
+  EXPECT_EQ(defaults.max_features, 150);
+}
+
 TEST(VioScenario, ShippedScenariosAreVio) {
   const fs::path dir = fs::path(COOPNAV_SOURCE_DIR) / "configs" / "scenarios";
   EXPECT_FALSE(io::is_vio_scenario((dir / "kia_fig3.yaml").string()));
   for (const char* f : {"vio_mh05.yaml", "vio_udel_gore.yaml", "vio_tum_corridor.yaml", "vio_calibration.yaml",
-                        "vio_tumvi_rooms.yaml", "vio_ci.yaml"}) {
+                        "vio_tumvi_rooms.yaml", "vio_ci.yaml", "vio_ci_rendered.yaml", "vio_udel_gore_rendered.yaml"}) {
     EXPECT_TRUE(io::is_vio_scenario((dir / f).string())) << f;
   }
 }
@@ -114,7 +133,7 @@ TEST(VioScenario, ShippedScenariosLoad) {
   COOPNAV_NEEDS_DATA(fs::exists(traj), "trajectory data absent: " << traj.string());
   const fs::path dir = fs::path(COOPNAV_SOURCE_DIR) / "configs" / "scenarios";
   for (const char* f : {"vio_mh05.yaml", "vio_udel_gore.yaml", "vio_tum_corridor.yaml", "vio_calibration.yaml",
-                        "vio_tumvi_rooms.yaml", "vio_ci.yaml"}) {
+                        "vio_tumvi_rooms.yaml", "vio_ci.yaml", "vio_ci_rendered.yaml", "vio_udel_gore_rendered.yaml"}) {
     EXPECT_NO_THROW(io::load_vio_scenario((dir / f).string())) << f;
   }
 }
@@ -151,6 +170,20 @@ TEST(VioScenario, ErrorsNameFileLineAndKey) {
        ":15: disc_vio.neighbour_weight: expected a weight below 0.5"},
       {14, "  sigma: {ext_theta_deg: 1.0}\ndisc_vio: {schedule: batch}",
        ":15: disc_vio.schedule: expected 'image' or 'feature', got 'batch'"},
+      {14, "  sigma: {ext_theta_deg: 1.0}\nsimulation: {measurements: images}",
+       ":15: simulation.measurements: expected 'ideal' or 'rendered', got 'images'"},
+      {14, "  sigma: {ext_theta_deg: 1.0}\nsimulation: {image_noise: 2}",
+       ":15: simulation.image_noise: applies to rendered images only: add 'measurements: rendered'"},
+      {14, "  sigma: {ext_theta_deg: 1.0}\nsimulation: {measurements: ideal, max_features: 100}",
+       ":15: simulation.max_features: applies to rendered images only"},
+      {14, "  sigma: {ext_theta_deg: 1.0}\nsimulation: {measurements: rendered, image_noise: -1}",
+       ":15: simulation.image_noise: expected a finite number >= 0, got '-1'"},
+      {14, "  sigma: {ext_theta_deg: 1.0}\nsimulation: {measurements: rendered, patch_px: 4}",
+       ":15: simulation.patch_px: expected a disk diameter of 8 to 200 px"},
+      {14, "  sigma: {ext_theta_deg: 1.0}\nsimulation: {measurements: rendered, max_features: 5}",
+       ":15: simulation.max_features: expected an integer in 8..2000, got '5'"},
+      {14, "  sigma: {ext_theta_deg: 1.0}\nsimulation: {measurements: rendered, tracker: {window: 5}}",
+       ":15: simulation.tracker: unknown key 'tracker'"},
   };
   for (const auto& c : cases) {
     const std::string file = d.write("bad.yaml", replace_line(kBase, c.line, c.with));

@@ -119,7 +119,7 @@ private:
 
   void simulation(const Field& f) {
     f.allow_keys({"cam_rate", "imu_rate", "features_per_frame", "pixel_sigma", "min_depth", "max_depth", "knot_dt",
-                  "start_distance", "distortion"});
+                  "start_distance", "distortion", "measurements", "image_noise", "patch_px", "max_features"});
     if (auto g = f.opt("cam_rate")) s_.cam_rate = g->positive();
     if (auto g = f.opt("imu_rate")) s_.imu_rate = g->positive();
     if (auto g = f.opt("features_per_frame")) s_.features_per_frame = static_cast<int>(g->integer_in(1, 10000));
@@ -131,6 +131,17 @@ private:
     if (auto g = f.opt("start_distance")) s_.start_distance = g->non_negative();
     if (auto g = f.opt("distortion")) s_.distortion = g->one_of({"radtan", "equidistant"});
     if (s_.imu_rate < s_.cam_rate) f.fail_at("imu_rate", "expected imu_rate >= cam_rate");
+    if (auto g = f.opt("measurements")) s_.measurements = g->one_of({"ideal", "rendered"});
+    for (const char* key : {"image_noise", "patch_px", "max_features"}) {
+      if (f.opt(key) && s_.measurements != "rendered")
+        f.fail_at(key, "applies to rendered images only: add 'measurements: rendered' (or remove it)");
+    }
+    if (auto g = f.opt("image_noise")) s_.image_noise = g->non_negative();
+    if (auto g = f.opt("patch_px")) {
+      s_.patch_px = g->positive();
+      if (s_.patch_px < 8.0 || s_.patch_px > 200.0) g->fail("expected a disk diameter of 8 to 200 px");
+    }
+    if (auto g = f.opt("max_features")) s_.max_features = static_cast<int>(g->integer_in(8, 2000));
   }
 
   void estimator(const Field& f) {
@@ -219,7 +230,13 @@ nlohmann::json to_json(const VioScenario& s) {
   }
   j["simulation"] = {{"cam_rate", s.cam_rate},     {"imu_rate", s.imu_rate},   {"features_per_frame", s.features_per_frame},
                      {"pixel_sigma", s.pixel_sigma}, {"min_depth", s.min_depth}, {"max_depth", s.max_depth},
-                     {"knot_dt", s.knot_dt},       {"start_distance", s.start_distance}, {"distortion", s.distortion}};
+                     {"knot_dt", s.knot_dt},       {"start_distance", s.start_distance}, {"distortion", s.distortion},
+                     {"measurements", s.measurements}};
+  if (s.measurements == "rendered") {
+    j["simulation"]["image_noise"] = s.image_noise;
+    j["simulation"]["patch_px"] = s.patch_px;
+    j["simulation"]["max_features"] = s.max_features;
+  }
   j["imu_noise"] = {{"gyro_white", s.gyro_white}, {"gyro_walk", s.gyro_walk}, {"accel_white", s.accel_white},
                     {"accel_walk", s.accel_walk}};
   j["estimator"] = {{"clones", s.clones},

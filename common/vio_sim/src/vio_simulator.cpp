@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "coopnav/models/random.hpp"
 #include "coopnav/vio/camera_model.hpp"
@@ -224,6 +225,18 @@ State make_initial_state(const VioSimulator& sim, double t, const std::vector<Ca
 
 Eigen::Vector3d orientation_error(const ImuState& truth, const ImuState& est) {
   return jpl_error(truth.q_I_G, est.q_I_G);
+}
+
+void VioSimulator::replace_frames(std::vector<vio::CameraFrame> frames) {
+  if (frames.size() != frames_.size())
+    throw std::invalid_argument("VioSimulator::replace_frames: " + std::to_string(frames.size()) + " frames for " +
+                                std::to_string(frames_.size()));
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    if (frames[k].t_cam != frames_[k].t_cam || frames[k].cam != frames_[k].cam)
+      throw std::invalid_argument("VioSimulator::replace_frames: frame " + std::to_string(k) +
+                                  " has another time or camera than the simulated one");
+  }
+  frames_ = std::move(frames);
 }
 
 }  // namespace coopnav::vio_sim

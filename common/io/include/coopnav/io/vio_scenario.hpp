@@ -42,6 +42,13 @@ struct VioScenario {
   double knot_dt = 0.05;
   double start_distance = 1.2;
   std::string distortion = "radtan";  ///< radtan | equidistant
+  /// What the estimators get: the simulator's ideal observations (projection + N(0, pixel_sigma^2), map ids) or
+  /// the visual front end's tracks on rendered images (rendered_vio/rendered_measurements.hpp; then teams find
+  /// common features by ORB matching, not by map ids). The three below apply to rendered measurements only.
+  std::string measurements = "ideal";  ///< ideal | rendered
+  double image_noise = 2.0;  ///< grey levels, white Gaussian noise of the rendered 8-bit images
+  double patch_px = 20.0;    ///< px, diameter of a map point's disk at 6.5 m on the optical axis
+  int max_features = 150;    ///< tracked per image (Zhu et al. sec. V-B)
   double gyro_white = 1.6968e-04, gyro_walk = 1.9393e-05, accel_white = 2.0e-3, accel_walk = 3.0e-3;
 
   // estimator

@@ -75,6 +75,10 @@ public:
 
   const std::vector<vio::ImuSample>& imu() const { return imu_; }
   const std::vector<vio::CameraFrame>& frames() const { return frames_; }
+  /// Replaces the observations of every frame by another front end's (e.g. feature tracks on rendered images,
+  /// rendered_vio/rendered_measurements.hpp) while the truth, the IMU and the frame poses stay: `frames` must have
+  /// the same number of frames with the same times and cameras. Throws std::invalid_argument otherwise.
+  void replace_frames(std::vector<vio::CameraFrame> frames);
   /// The true pose frames()[k]'s noise-free pixels (8)-(9) are projected from (with config().camera); throws
   /// std::out_of_range. For renderers and scorers, so they need not re-evaluate the spline.
   const FramePose& frame_pose(std::size_t k) const { return poses_.at(k); }
