@@ -119,10 +119,10 @@ TEST(RenderedVio, CrossRobotMatchesFindCommonMapPoints) {
   }
 }
 
-// An MSCKF on 8 s of rendered measurements stays near the truth and consistent. Bounds: on ideal measurements
-// (1 px noise) the same 8 s give ~0.05 m and ~0.2 deg over runs 0-4 (docs/IMAGES.md); rendered tracks are more
-// precise (KLT) but shorter-lived and with a few outliers, so 3x that, and an ANEES below a loose 3 x the 3-dof
-// value (a filter that ignores its own error is far above).
+// An MSCKF on 8 s of rendered measurements stays near the truth and consistent. Bounds from the ideal figures: on
+// ideal measurements (1 px) robot 1 of vio_ci gives 0.037 m and 0.18 deg over 15 s (runs 4-13, docs/IMAGES.md);
+// 0.15 m and 0.6 deg are 4x and 3x that, and the ANEES bound 9 is 3x the 3-dof value (a filter that ignores its
+// own error, or runs on wrong tracks, is far above). Measured here: 0.035 m, 0.10 deg, NEES 1.6 / 3.7.
 TEST(RenderedVio, MsckfOnRenderedImagesStaysBoundedAndConsistent) {
   REQUIRE_DATA(traj("udel_gore"));
   const auto s = scenario(8.0, 1);

@@ -2,6 +2,8 @@
 //   `coopnav mc S --runs M`: Monte Carlo in this process (threads over runs, reduced in run order, so the numbers do
 //       not depend on --jobs): the team runner on the in-process Bus, one "msckf" node per robot (no cooperation:
 //       the paper's "OpenVINS" baseline).
+//       With `simulation: measurements: rendered` every run's frames are rendered and tracked first
+//       (rendered_vio/rendered_measurements.hpp).
 //   `coopnav run S`: one coopnav-agent process per robot, the same node on the DDS Bus, each agent building the
 //       same world and keeping its own robot's frames; their vio.csv files are evaluated here with the same code.
 // Outputs in DIR: summary.json, timeseries_msckf.csv, plots (tools/plot/plot_vio.py) and a table on stdout.
@@ -22,6 +24,7 @@
 #include "coopnav/io/vio_scenario.hpp"
 #include "coopnav/process/launcher.hpp"
 #include "coopnav/protocol/algorithm.hpp"
+#include "coopnav/rendered_vio/rendered_measurements.hpp"
 #include "coopnav/vio_sim/evaluation.hpp"
 #include "coopnav/vio_sim/team.hpp"
 #include "progress.hpp"
@@ -65,7 +68,8 @@ void write_robot_files(const fs::path& run_dir, int id, const vio_sim::RunResult
 
 RunOutcome run_once(const io::VioScenario& s, std::uint64_t run, const fs::path& save_dir, protocol::Algorithm algorithm) {
   auto t0 = Clock::now();
-  const vio_sim::VioTeam team = vio_sim::make_team(s, run);
+  // `simulation: measurements: rendered`: the front end's tracks on rendered images replace the ideal observations.
+  const vio_sim::VioTeam team = rendered_vio::make_scenario_team(s, run);
   const double sim_s = std::chrono::duration<double>(Clock::now() - t0).count() / static_cast<double>(team.sims.size());
   t0 = Clock::now();
   // The team runner, one node per robot (+ a centre), as the processes run them.
@@ -175,6 +179,9 @@ void run_vio_mc(const McOptions& o) {
 void run_vio_processes(const VioRunOptions& o) {
   const auto algorithm = vio_algorithm(o.algorithms);
   const io::VioScenario s = io::load_vio_scenario(o.scenario);
+  if (s.measurements != "ideal")
+    throw std::invalid_argument(o.scenario + ": 'measurements: " + s.measurements +
+                                "' runs in process only: use coopnav mc (the agents build ideal measurements)");
   const fs::path out = o.out.empty() ? fs::path("runs") / ("run_" + s.name + "_" + utc_stamp("%Y%m%d-%H%M%S")) : fs::path(o.out);
   fs::remove_all(out);
   fs::create_directories(out);

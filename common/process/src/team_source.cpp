@@ -112,6 +112,9 @@ TeamSource load_team_source(const SourceOptions& o, std::optional<int> only_robo
       if (std::find(ids.begin(), ids.end(), *only_robot) == ids.end())
         throw std::invalid_argument("robot " + std::to_string(*only_robot) + " is not in scenario " + o.scenario);
     }
+    if (s.measurements != "ideal")  // rendered_vio::make_scenario_team renders in process only (`coopnav mc`)
+      throw std::invalid_argument("scenario " + o.scenario + ": 'measurements: " + s.measurements +
+                                  "' runs in process only (coopnav mc), not in agent processes");
     auto world = std::make_shared<vio_sim::VioTeam>(vio_sim::make_team(s, o.run));
     src.name = s.name;
     src.default_algorithm = "msckf";
