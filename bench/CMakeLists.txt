@@ -37,3 +37,7 @@ target_compile_definitions(bench_frontend PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_
 # The image renderer of the VIO simulator (docs/RENDER.md): time per frame.
 coopnav_add_bench(bench_render coopnav_render coopnav_vio_sim)
 target_compile_definitions(bench_render PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# VIO Monte Carlo on rendered images beside ideal measurements, with the front end's scores (docs/IMAGES.md).
+add_executable(rendered_vio_figures rendered_vio_figures.cpp)
+target_link_libraries(rendered_vio_figures PRIVATE coopnav_rendered_vio coopnav_vio_sim coopnav_io CLI11::CLI11)
+target_compile_options(rendered_vio_figures PRIVATE ${COOPNAV_WARNINGS})
