@@ -5,6 +5,9 @@
 // T = (R_G_I, p_G_I) and dT = T_i^-1 T_j, the segment error is E = dT_true^-1 dT_est:
 //   translation error |t(E)| (m), rotation error angle(R(E)) (deg).
 // It does not depend on the world frame or on a constant offset of the estimate, so no alignment is needed.
+// relative_pose_error_time forms the segments by elapsed time instead (segment i -> the first j with
+// t_j - t_i >= delta): the drift per unit time, which is what a trajectory that hardly moves can show (a hovering or
+// standing platform forms no segment of any length in metres).
 #pragma once
 
 #include <Eigen/Dense>
@@ -25,6 +28,11 @@ struct RpeErrors {
 
 /// truth and estimate are synchronized (same size, same instants). Throws std::invalid_argument otherwise.
 RpeErrors relative_pose_error(const std::vector<Pose3>& truth, const std::vector<Pose3>& estimate, double length);
+
+/// Segments of `delta_s` seconds (t: the poses' times, non-decreasing; same size as truth and estimate). Throws
+/// std::invalid_argument otherwise. RpeErrors::length holds delta_s.
+RpeErrors relative_pose_error_time(const std::vector<Pose3>& truth, const std::vector<Pose3>& estimate,
+                                   const std::vector<double>& t, double delta_s);
 
 struct Stats {
   std::size_t count = 0;
