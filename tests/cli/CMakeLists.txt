@@ -26,3 +26,10 @@ coopnav_add_gtest(NAME test_cli_stream
   LABELS cli TIMEOUT 120)
 add_dependencies(test_cli_stream coopnav)
 target_compile_definitions(test_cli_stream PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>")
+
+coopnav_add_gtest(NAME test_cli_asl
+  SOURCES test_cli_asl.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS cli asl TIMEOUT 120)
+add_dependencies(test_cli_asl coopnav)
+target_compile_definitions(test_cli_asl PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>")

@@ -55,6 +55,17 @@ void run_openvins_stream(const std::string& dataset, const std::string& out, boo
 void run_openvins_streams_mc(const std::vector<std::string>& datasets, const std::string& out, bool plots,
                              bool online_calibration = false);
 
+/// EuRoC / TUM VI directories (ASL layout; asl.cpp): `coopnav run --dataset DIR`, in process.
+struct AslRunCliOptions {
+  std::string dataset;
+  std::string out;
+  std::string ground_truth;             ///< --ground-truth: a CSV when the directory has none
+  std::vector<std::string> algorithms;  ///< msckf (cam0), cec_vio, disc_vio (cam0 + cam1)
+  std::vector<double> window;           ///< --window START,DURATION (s from the first cam0 image)
+  bool zupt = false;                    ///< --zupt
+};
+void run_asl_dataset(const AslRunCliOptions& options);
+
 /// Exit status of the command that ran (commands set it; main returns it).
 int& exit_status();
 

@@ -17,6 +17,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "coopnav/asl/asl_run.hpp"
 #include "coopnav/datasets/openvins_stream.hpp"
 #include "coopnav/eval_run/run_dir.hpp"
 #include "coopnav/io/results.hpp"
@@ -498,13 +499,22 @@ void add_run_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("run", "run a scenario with one agent process per robot over Fast DDS");
   cmd->add_option("scenario", o->source.scenario, "scenario YAML (or give --dataset DIR)")->check(CLI::ExistingFile);
   cmd->add_option("--dataset", o->source.dataset,
-                  "replay a dataset directory instead: UTIAS MRCLAM format, or a recorded OpenVINS stream (imu.csv, "
+                  "replay a dataset directory instead: UTIAS MRCLAM format, a recorded OpenVINS stream (imu.csv, "
                   "features.csv, camera.yaml, ...: coopnav's MSCKF in process, compared with the recorded OpenVINS "
-                  "estimate)")
+                  "estimate), or a EuRoC / TUM VI directory (mav0/cam0, imu0: the front end on its images and the "
+                  "MSCKF in process from the ground truth at the first image; cec_vio, disc_vio: cam0 and cam1 as two "
+                  "robots)")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--dataset-config", o->source.dataset_config, "replay/noise config (default configs/mrclam/dataset6.yaml)");
   cmd->add_option("--window", o->source.window, "START,DURATION of the dataset to replay (s)")->delimiter(',')->expected(2);
   cmd->add_flag("--no-landmarks", o->source.no_landmarks, "dataset: robot-to-robot measurements only");
+  auto ground_truth = std::make_shared<std::string>();
+  cmd->add_option("--ground-truth", *ground_truth,
+                  "EuRoC / TUM VI dataset: its ground-truth CSV (EuRoC 17 or TUM VI 8 columns) when the directory has "
+                  "none")
+      ->check(CLI::ExistingFile);
+  auto zupt = std::make_shared<bool>(false);
+  cmd->add_flag("--zupt", *zupt, "EuRoC / TUM VI dataset: zero-velocity updates while standing (not in the C-VIO paper)");
   cmd->add_option("--algorithm,--algorithms", o->algorithms,
                   "dead_reckoning, centralized, imdcl, imdcl_row (alias imdcl_alt), ci; several run one after the "
                   "other (default: the scenario's, else imdcl)")
@@ -545,8 +555,18 @@ void add_run_command(CLI::App& app) {
                   "the largest position / relative state and covariance difference, equal steps, and both runs' "
                   "RMSE and ANEES")
       ->check(CLI::ExistingDirectory);
-  cmd->callback([o] {
+  cmd->callback([o, ground_truth, zupt] {
     if (!o->fault_plan.empty()) (void)io::load_fault_plan(o->fault_plan);  // a bad plan fails before anything runs
+    if (!o->source.dataset.empty() && asl::is_asl_dataset(o->source.dataset)) {
+      // Images in, poses out: the front end and the filters in this process (asl.cpp); no team, no DDS.
+      if (!o->fault_plan.empty() || !o->netns.empty() || !o->compare_to.empty() || o->dds_loss > 0 || !o->security.empty())
+        throw std::invalid_argument("a EuRoC / TUM VI dataset runs in process: --fault-plan, --netns, --compare-to, "
+                                    "--dds-loss and --dds-security do not apply");
+      run_asl_dataset(AslRunCliOptions{o->source.dataset, o->out, *ground_truth, o->algorithms, o->source.window, *zupt});
+      return;
+    }
+    if (!ground_truth->empty() || *zupt)
+      throw std::invalid_argument("--ground-truth and --zupt apply to a EuRoC / TUM VI dataset (--dataset DIR) only");
     if (!o->source.dataset.empty() && datasets::is_openvins_stream(o->source.dataset)) {
       // One robot on recorded measurements: no team, no DDS; the options of a team run do not apply.
       if (!o->algorithms.empty() && (o->algorithms.size() != 1 || protocol::algorithm_from_string(o->algorithms[0]).name() != "msckf"))
