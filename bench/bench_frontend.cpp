@@ -44,15 +44,6 @@ struct Clip {
   std::vector<cv::Mat> images[2];
 };
 
-frontend::Camera to_camera(const datasets::EurocCameraCalib& c) {
-  frontend::Camera cam;
-  cam.model = c.model;
-  cam.zeta = c.zeta;
-  cam.width = c.width;
-  cam.height = c.height;
-  return cam;
-}
-
 const Clip& clip() {
   static const Clip c = [] {
     Clip c;
@@ -65,7 +56,7 @@ const Clip& clip() {
     opt.skip_missing_images = true;
     const auto seq = datasets::read_euroc(root.string(), opt);
     for (int k = 0; k < 2; ++k) {
-      c.cam[k] = to_camera(seq.cameras[static_cast<std::size_t>(k)].calib);
+      c.cam[k] = frontend::camera_of(seq.cameras[static_cast<std::size_t>(k)].calib);
       for (const auto& im : seq.cameras[static_cast<std::size_t>(k)].images) {
         c.images[k].push_back(cv::imread(im.path, cv::IMREAD_GRAYSCALE));
       }

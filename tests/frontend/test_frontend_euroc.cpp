@@ -27,15 +27,6 @@ namespace {
 fs::path micro_root() { return coopnav::test::data_root() / "euroc_micro" / "mav0"; }
 fs::path micro_truth() { return coopnav::test::data_root() / "trajectories" / "V1_01_easy.csv"; }
 
-Camera camera_of(const datasets::EurocCameraCalib& c) {
-  Camera cam;
-  cam.model = c.model;
-  cam.zeta = c.zeta;
-  cam.width = c.width;
-  cam.height = c.height;
-  return cam;
-}
-
 Eigen::Matrix3d skew3(const Eigen::Vector3d& v) {
   Eigen::Matrix3d S;
   S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;

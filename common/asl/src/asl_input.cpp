@@ -31,15 +31,6 @@ double percentile(std::vector<double> v, double q) {
   return v[i];
 }
 
-frontend::Camera camera_of(const datasets::EurocCameraCalib& c) {
-  frontend::Camera cam;
-  cam.model = c.model;
-  cam.zeta = c.zeta;
-  cam.width = c.width;
-  cam.height = c.height;
-  return cam;
-}
-
 cv::Mat read_gray(const datasets::EurocImage& im) {
   cv::Mat m = cv::imread(im.path, cv::IMREAD_GRAYSCALE);
   if (m.empty()) throw datasets::DatasetError(im.path, 0, "cannot read the image (data.csv line " + std::to_string(im.line) + ")");
@@ -175,7 +166,7 @@ AslInput make_asl_input(const std::string& directory, const AslOptions& options,
     const auto& calib = seq.cameras[static_cast<std::size_t>(r)].calib;
     frontend::TrackerOptions to = options.tracker;
     if (r == 1) to.first_id += kSecondCameraIds;
-    frontend::FeatureTracker tracker(camera_of(calib), to);
+    frontend::FeatureTracker tracker(frontend::camera_of(calib), to);
     std::vector<double> ms;
     double read_ms = 0.0;
     std::set<std::uint64_t> ids;
@@ -212,7 +203,7 @@ AslInput make_asl_input(const std::string& directory, const AslOptions& options,
     const auto& cal0 = seq.cameras[0].calib;
     const auto& cal1 = seq.cameras[1].calib;
     const frontend::CrossMatcher matcher(options.matcher);
-    const frontend::Camera k0 = camera_of(cal0), k1 = camera_of(cal1);
+    const frontend::Camera k0 = frontend::camera_of(cal0), k1 = frontend::camera_of(cal1);
     const Eigen::Isometry3d T_C1_C0 = Eigen::Isometry3d(cal1.T_B_C).inverse() * Eigen::Isometry3d(cal0.T_B_C);
     const double focal = 0.5 * (k0.focal() + k1.focal());
     CrossMatchStats st;

@@ -18,15 +18,6 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 constexpr int kRobotShift = 40;  ///< track ids of robot i: i << 40, (i << 40) + 1, ...
 std::size_t robot_of(std::uint64_t track_id) { return static_cast<std::size_t>(track_id >> kRobotShift); }
 
-frontend::Camera camera_of(const vio::CameraCalib& c) {
-  frontend::Camera cam;
-  cam.model = c.model;
-  cam.zeta = c.zeta;
-  cam.width = c.width;
-  cam.height = c.height;
-  return cam;
-}
-
 /// Union-find over track ids; a set's root is its smallest id, and a set knows which robots' tracks it holds.
 class TeamIds {
 public:
@@ -111,7 +102,7 @@ RenderedLog render_measurements(vio_sim::VioTeam& team, const RenderedOptions& o
     renderers.push_back(std::make_unique<render::SimRenderer>(team.sims[i], ro, normals));
     frontend::TrackerOptions to = o.tracker;
     to.first_id = static_cast<std::uint64_t>(i) << kRobotShift;
-    cameras.push_back(camera_of(team.sims[i].config().camera));
+    cameras.push_back(frontend::camera_of(team.sims[i].config().camera));
     trackers.emplace_back(cameras.back(), to);
     K = std::max(K, team.sims[i].frames().size());
   }

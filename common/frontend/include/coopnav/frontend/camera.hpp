@@ -19,6 +19,18 @@ struct Camera {
   double focal() const { return 0.5 * (zeta[0] + zeta[1]); }
 };
 
+/// The front end's camera of any calibration with model, zeta, width and height (vio::CameraCalib of the
+/// simulator, datasets::EurocCameraCalib of a dataset).
+template <class Calib>
+Camera camera_of(const Calib& c) {
+  Camera cam;
+  cam.model = c.model;
+  cam.zeta = c.zeta;
+  cam.width = c.width;
+  cam.height = c.height;
+  return cam;
+}
+
 /// Throws std::invalid_argument naming what is wrong: a non-finite intrinsic, a non-positive focal length or size.
 /// `what` prefixes the message ("FeatureTracker camera").
 void validate(const Camera& camera, const char* what);
