@@ -3,8 +3,11 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
+
+#include "coopnav/process/launcher.hpp"
 
 namespace coopnav::cli {
 
@@ -45,6 +48,10 @@ struct VioRunOptions {
   double dds_loss = 0.0;  ///< --dds-loss of every process
 };
 void run_vio_processes(const VioRunOptions& options);
+/// The launch of a scenario's agents with the options of `coopnav run` (vio.cpp): binaries beside this one, the
+/// scenario, the algorithm, the output directory, QoS, domain 0, run, pace, log level, timeout.
+process::LaunchSpec scenario_launch_spec(const VioRunOptions& options, const std::string& algorithm,
+                                         const std::filesystem::path& out);
 /// Graph scenarios (`type: graph`): `coopnav mc` and `coopnav run` dispatch here (graph.cpp); the process run takes
 /// the same options as a VIO one (centre_on unused).
 void run_graph_mc(const McOptions& options);

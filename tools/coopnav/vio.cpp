@@ -176,6 +176,21 @@ void run_vio_mc(const McOptions& o) {
   finish(out, summary, mc, o.plots);
 }
 
+process::LaunchSpec scenario_launch_spec(const VioRunOptions& o, const std::string& algorithm, const fs::path& out) {
+  process::LaunchSpec spec;
+  spec.bin_dir = process::executable_dir();
+  spec.scenario = fs::absolute(o.scenario);
+  spec.algorithm = algorithm;
+  spec.out_dir = out;
+  spec.qos = o.qos;
+  spec.domain = 0;
+  spec.run = o.run;
+  spec.pace = o.pace;
+  spec.log_level = o.log_level;
+  spec.timeout = std::chrono::seconds(o.timeout_s);
+  return spec;
+}
+
 void run_vio_processes(const VioRunOptions& o) {
   const auto algorithm = vio_algorithm(o.algorithms);
   const io::VioScenario s = io::load_vio_scenario(o.scenario);
@@ -189,10 +204,7 @@ void run_vio_processes(const VioRunOptions& o) {
   const auto team = vio_sim::make_team(s, o.run);
   long frames = 0;
   for (const auto& sim : team.sims) frames = std::max(frames, static_cast<long>(sim.frames().size()));
-  process::LaunchSpec spec;
-  spec.bin_dir = process::executable_dir();
-  spec.scenario = fs::absolute(o.scenario);
-  spec.algorithm = algorithm.name();
+  process::LaunchSpec spec = scenario_launch_spec(o, algorithm.name(), out);
   spec.fusion_center = protocol::needs_fusion_center(algorithm) && o.centre_on == 0;
   if (o.centre_on != 0) {
     const auto ids = s.robot_ids();
@@ -205,13 +217,6 @@ void run_vio_processes(const VioRunOptions& o) {
       args->insert(args->end(), {"--dds-loss", std::to_string(o.dds_loss)});
   }
   spec.robots = s.robot_ids();
-  spec.out_dir = out;
-  spec.qos = o.qos;
-  spec.domain = 0;
-  spec.run = o.run;
-  spec.pace = o.pace;
-  spec.log_level = o.log_level;
-  spec.timeout = std::chrono::seconds(o.timeout_s);
   spdlog::info("run: VIO scenario '{}', {} agent processes ({}){}, {} frames", s.name, spec.robots.size(),
                algorithm.name(),
                spec.fusion_center ? " and the centre (fusion-center process)"
