@@ -22,8 +22,8 @@ using namespace coopnav;
 
 namespace {
 
-fs::path micro_root() { return test::data_root() / "euroc_micro"; }
-fs::path micro_truth() { return test::data_root() / "trajectories" / "V1_01_easy.csv"; }
+fs::path micro_root() { return test::euroc_clip(); }
+fs::path micro_truth() { return test::euroc_clip_truth(); }
 bool have_clip() { return fs::is_directory(micro_root() / "mav0") && fs::is_regular_file(micro_truth()); }
 
 asl::AslOptions clip_options(bool two_robots = false) {

@@ -15,8 +15,8 @@ namespace {
 namespace fs = std::filesystem;
 using namespace coopnav::cli_test;
 
-fs::path micro() { return coopnav::test::data_root() / "euroc_micro"; }
-fs::path truth() { return coopnav::test::data_root() / "trajectories" / "V1_01_easy.csv"; }
+fs::path micro() { return coopnav::test::euroc_clip(); }
+fs::path truth() { return coopnav::test::euroc_clip_truth(); }
 
 #define REQUIRE_CLIP()                                                                                     \
   COOPNAV_NEEDS_DATA(fs::is_directory(micro() / "mav0") && fs::is_regular_file(truth()),                   \

@@ -20,8 +20,8 @@ using namespace coopnav::datasets;
 
 namespace {
 
-fs::path micro_root() { return coopnav::test::data_root() / "euroc_micro" / "mav0"; }
-fs::path micro_truth() { return coopnav::test::data_root() / "trajectories" / "V1_01_easy.csv"; }
+fs::path micro_root() { return coopnav::test::euroc_clip() / "mav0"; }
+fs::path micro_truth() { return coopnav::test::euroc_clip_truth(); }
 fs::path calib_file() { return fs::path(COOPNAV_SOURCE_DIR) / "configs" / "datasets" / "euroc_cameras.yaml"; }
 
 #define REQUIRE_MICRO()                                                                         \

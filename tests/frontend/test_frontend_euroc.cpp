@@ -17,6 +17,7 @@
 #include "coopnav/datasets/euroc.hpp"
 #include "coopnav/frontend/cross_matcher.hpp"
 #include "coopnav/frontend/feature_tracker.hpp"
+#include "coopnav/vio/quat.hpp"
 
 namespace fs = std::filesystem;
 using namespace coopnav;
@@ -24,14 +25,8 @@ using namespace coopnav::frontend;
 
 namespace {
 
-fs::path micro_root() { return coopnav::test::data_root() / "euroc_micro" / "mav0"; }
-fs::path micro_truth() { return coopnav::test::data_root() / "trajectories" / "V1_01_easy.csv"; }
-
-Eigen::Matrix3d skew3(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
+fs::path micro_root() { return coopnav::test::euroc_clip() / "mav0"; }
+fs::path micro_truth() { return coopnav::test::euroc_clip_truth(); }
 
 /// Sampson error (normalized units) of x1 <-> x0 under E, x1^T E x0 = 0.
 double sampson(const Eigen::Matrix3d& E, const Eigen::Vector2d& x0, const Eigen::Vector2d& x1) {
@@ -85,7 +80,7 @@ TEST(FrontendEuroc, TracksAndStereoMatchesAgreeWithGroundTruth) {
     // Stereo: x1 = R x0 + t with T_C1_C0 = T_B_C1^-1 T_B_C0; E = [t]x R.
     const CrossMatches m = matcher.match_images(i0, cam0, f0.features, i1, cam1, f1.features);
     const Eigen::Isometry3d T_C1_C0 = T_B_C1.inverse() * T_B_C0;
-    const Eigen::Matrix3d E = skew3(T_C1_C0.translation()) * T_C1_C0.linear();
+    const Eigen::Matrix3d E = vio::skew(T_C1_C0.translation()) * T_C1_C0.linear();
     std::map<std::uint64_t, Eigen::Vector2d> n0, n1;
     for (const auto& f : f0.features) n0[f.id] = f.normalized;
     for (const auto& f : f1.features) n1[f.id] = f.normalized;

@@ -18,6 +18,10 @@ inline std::filesystem::path data_root() {
   return (std::filesystem::path(COOPNAV_SOURCE_DIR) / ".." / "shared" / "data").lexically_normal();
 }
 
+/// The EuRoC clip (95 stereo frames of V1_01_easy; the ASL directory, mav0/ below it) and its ground truth.
+inline std::filesystem::path euroc_clip() { return data_root() / "euroc_micro"; }
+inline std::filesystem::path euroc_clip_truth() { return data_root() / "trajectories" / "V1_01_easy.csv"; }
+
 /// COOPNAV_REQUIRE_DATA set to anything but "" or "0".
 inline bool data_required() {
   const char* env = std::getenv("COOPNAV_REQUIRE_DATA");

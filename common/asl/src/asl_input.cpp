@@ -68,8 +68,6 @@ void truth_rates(const datasets::EurocSequence& seq, std::int64_t t_ns, const Ei
   if (a && b) imu.v_G_I = (b->translation() - a->translation()) / 0.1;
 }
 
-Eigen::Matrix3d skew3(const Eigen::Vector3d& v) { return vio::skew(v); }
-
 /// Sampson error (normalized units) of x1 <-> x0 under E, x1^T E x0 = 0.
 double sampson(const Eigen::Matrix3d& E, const Eigen::Vector2d& x0, const Eigen::Vector2d& x1) {
   const Eigen::Vector3d a = x0.homogeneous(), b = x1.homogeneous();
@@ -80,7 +78,7 @@ double sampson(const Eigen::Matrix3d& E, const Eigen::Vector2d& x0, const Eigen:
 /// The stereo check of a cam0 <-> cam1 correspondence (normalized points): Sampson error of x1 ~ T_C1_C0 x0 below
 /// 2 px and a depth in cam0 and cam1 of 0.3-30 m (least squares on x1 z1 = R x0 z0 + t).
 bool stereo_consistent(const Eigen::Isometry3d& T_C1_C0, double focal, const Eigen::Vector2d& x0, const Eigen::Vector2d& x1) {
-  const Eigen::Matrix3d E = skew3(T_C1_C0.translation()) * T_C1_C0.linear();
+  const Eigen::Matrix3d E = vio::skew(T_C1_C0.translation()) * T_C1_C0.linear();
   Eigen::Matrix<double, 3, 2> A;
   A.col(0) = T_C1_C0.linear() * x0.homogeneous();
   A.col(1) = -x1.homogeneous();
